@@ -1,0 +1,119 @@
+"""The reference backend: each drone in its own PyBullet ``DIRECT`` physics server.
+
+Mirrors how gym-pybullet-drones flies a Crazyflie in PyBullet: per-motor thrust along body z
+at the motor positions and the yaw reaction torque, both in the link frame and re-applied
+before every physics step (PyBullet clears external forces after each ``stepSimulation``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pybullet as p
+from pybullet_utils.bullet_client import BulletClient
+
+from quadcurr.sim.base import EULER, OMEGA, POS, VEL, SimSettings, check_states
+from quadcurr.sim.rotations import euler_to_quat
+from quadcurr.vehicle import Vehicle
+
+
+def urdf_text(vehicle: Vehicle) -> str:
+    """A one-link URDF: the CoM at the link origin, the collision box just above it.
+
+    The box's bottom face is at the CoM height, so a drone placed at z = 0 rests on the ground
+    plane instead of starting half inside it (contact would push it sideways).
+    """
+    ixx, iyy, izz = vehicle.inertia
+    sx, sy, sz = vehicle.collision_box
+    return f"""<?xml version="1.0"?>
+<robot name="{vehicle.name}">
+  <link name="base_link">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="{vehicle.mass!r}"/>
+      <inertia ixx="{ixx!r}" ixy="0" ixz="0" iyy="{iyy!r}" iyz="0" izz="{izz!r}"/>
+    </inertial>
+    <collision>
+      <origin xyz="0 0 {sz / 2!r}" rpy="0 0 0"/>
+      <geometry><box size="{sx!r} {sy!r} {sz!r}"/></geometry>
+    </collision>
+  </link>
+</robot>
+"""
+
+
+def write_urdf(vehicle: Vehicle) -> Path:
+    """Write the vehicle's URDF once per parameter set into the temp dir; return its path."""
+    text = urdf_text(vehicle)
+    digest = hashlib.sha1(text.encode()).hexdigest()[:12]
+    path = Path(tempfile.gettempdir()) / f"quadcurr_{vehicle.name}_{digest}.urdf"
+    if not path.exists():
+        tmp = path.with_suffix(f".{np.random.randint(1 << 30)}.tmp")
+        tmp.write_text(text)
+        tmp.replace(path)
+    return path
+
+
+class PyBulletSimulator:
+    """N Crazyflies, one PyBullet physics server each (so they cannot collide)."""
+
+    def __init__(self, vehicle: Vehicle, settings: SimSettings, n: int) -> None:
+        self.n = n
+        self.vehicle = vehicle
+        self.settings = settings
+        urdf = str(write_urdf(vehicle))
+        self._clients: list[BulletClient] = []
+        self._bodies: list[int] = []
+        for _ in range(n):
+            client = BulletClient(connection_mode=p.DIRECT)
+            client.setGravity(0.0, 0.0, -vehicle.gravity)
+            client.setTimeStep(1.0 / settings.physics_hz)
+            if settings.ground:
+                plane = client.createCollisionShape(p.GEOM_PLANE)
+                client.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=plane)
+            body = client.loadURDF(urdf, [0.0, 0.0, 1.0], flags=p.URDF_USE_INERTIA_FROM_FILE)
+            client.changeDynamics(
+                body, -1, linearDamping=settings.damping, angularDamping=settings.damping
+            )
+            self._clients.append(client)
+            self._bodies.append(body)
+        self._motor_positions = [[m.x, m.y, 0.0] for m in vehicle.motors]
+
+    def reset(self, states: np.ndarray, indices: np.ndarray | None = None) -> None:
+        idx = np.arange(self.n) if indices is None else np.asarray(indices)
+        states = check_states(states, len(idx))
+        quats = euler_to_quat(states[:, EULER])
+        for k, i in enumerate(idx):
+            client, body = self._clients[i], self._bodies[i]
+            client.resetBasePositionAndOrientation(body, states[k, POS].tolist(), quats[k].tolist())
+            client.resetBaseVelocity(body, states[k, VEL].tolist(), states[k, OMEGA].tolist())
+
+    def step(self, rpm: np.ndarray) -> None:
+        rpm = np.asarray(rpm, dtype=np.float64).reshape(self.n, 4)
+        thrust = self.vehicle.kf * rpm**2
+        yaw_torque = self.vehicle.km * (rpm**2 @ self.vehicle.motor_spin)
+        for i, (client, body) in enumerate(zip(self._clients, self._bodies)):
+            for _ in range(self.settings.substeps):
+                for position, force in zip(self._motor_positions, thrust[i]):
+                    client.applyExternalForce(body, -1, [0.0, 0.0, force], position, p.LINK_FRAME)
+                client.applyExternalTorque(body, -1, [0.0, 0.0, yaw_torque[i]], p.LINK_FRAME)
+                client.stepSimulation()
+
+    def states(self) -> np.ndarray:
+        out = np.empty((self.n, 12))
+        for i, (client, body) in enumerate(zip(self._clients, self._bodies)):
+            position, quat = client.getBasePositionAndOrientation(body)
+            linear, angular = client.getBaseVelocity(body)
+            out[i, POS] = position
+            out[i, EULER] = client.getEulerFromQuaternion(quat)
+            out[i, VEL] = linear
+            out[i, OMEGA] = angular
+        return out
+
+    def close(self) -> None:
+        for client in self._clients:
+            client.disconnect()
+        self._clients.clear()
