@@ -1,0 +1,28 @@
+# The paper's task (§IV): reach T = (0, 0, 1) m at yaw 0 and stay there.
+target: {position: [0.0, 0.0, 1.0], yaw_deg: 0.0}
+episode_s: 5.0            # = the settling-time specification
+max_tilt_deg: 15.0        # |roll| or |pitch| beyond this ends the episode
+out_of_bounds: truncate   # leaving the exploration region: truncate (bootstrapped) | terminate
+tilt_limit: truncate
+reward_scale: 1.0         # the learner sees R · reward_scale; ECR is logged unscaled
+action:
+  scale: 0.05             # rpm = hover_rpm · (1 + scale · a), a in [-1, 1]
+observation:
+  kind: paper             # paper (raw 12-dim state) | relative | heading
+  clip_position: null     # m, saturate the observed position error; null = off
+reward:                   # R = 25 − 20·Te − 100·E + 20·S − 18·we
+  constant: 25.0
+  target_weight: 20.0
+  exploration_weight: 100.0
+  stability_weight: 20.0
+  angular_rate_weight: 18.0
+  yaw_weight: 1.0         # Te = ‖p_T − p‖ + yaw_weight · |ψ_T − ψ|
+  exploration_away: 1.0
+  exploration_inside: -0.2
+  stability_bonus: 2.0
+  delta_r: 0.025          # δR, m
+  delta_h: 0.025          # δH, m (the authors' code)
+  height_bound: start     # start: max(T_z, z_start) + δH | target: the paper's T_z + δH
+  delta_p: 0.025          # Δp, m
+  delta_a: 0.001          # Δa, rad²
+  angular_rate_term: delta  # delta: Σ(ω_{t−1} − ω_t)² (paper) | norm: ‖ω_t‖² (authors' code)

@@ -1,0 +1,50 @@
+"""Throughput of both simulator backends (30 Hz env steps incl. reward and observation)."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from quadcurr.envs.gym_env import QuadStabilizationEnv
+from quadcurr.envs.vec_env import QuadVecEnv
+from quadcurr.sim import SimSettings
+from quadcurr.task.domains import InitDomain
+from quadcurr.task.settings import TaskSettings
+from quadcurr.vehicle import Vehicle
+
+
+def pybullet_rate(
+    vehicle: Vehicle, sim: SimSettings, task: TaskSettings, domain: InitDomain, min_seconds: float, seed: int
+) -> float:
+    """Env steps/s of one PyBullet drone under random actions, resetting episodes as they end."""
+    env = QuadStabilizationEnv(vehicle, replace(sim, backend="pybullet"), task, domain)
+    rng = np.random.default_rng(seed)
+    env.reset(seed=seed)
+    actions = rng.uniform(-1, 1, (4096, 4)).astype(np.float32)
+    steps, start = 0, time.perf_counter()
+    while (elapsed := time.perf_counter() - start) < min_seconds or steps < 100:
+        _, _, terminated, truncated, _ = env.step(actions[steps % len(actions)])
+        if terminated or truncated:
+            env.reset()
+        steps += 1
+    env.close()
+    return steps / elapsed
+
+
+def vector_rate(
+    vehicle: Vehicle, sim: SimSettings, task: TaskSettings, domain: InitDomain, n_envs: int,
+    min_seconds: float, seed: int,
+) -> float:  # fmt: skip
+    """Env steps/s (summed over drones) of the training ``VecEnv`` under random actions."""
+    env = QuadVecEnv(n_envs, vehicle, replace(sim, backend="vector"), task, domain, seed)
+    rng = np.random.default_rng(seed)
+    env.reset()
+    actions = rng.uniform(-1, 1, (16, n_envs, 4)).astype(np.float32)
+    env.step(actions[0])  # compile / warm caches outside the timing
+    calls, start = 0, time.perf_counter()
+    while (elapsed := time.perf_counter() - start) < min_seconds or calls < 5:
+        env.step(actions[calls % len(actions)])
+        calls += 1
+    return calls * n_envs / elapsed

@@ -1,0 +1,56 @@
+"""``quadcurr <command> [hydra overrides]``.
+
+Hydra has no subcommands, so the command name is taken off ``sys.argv`` and the rest goes to
+that command's ``@hydra.main``: overrides, ``-m``, ``--cfg job`` and ``--help`` all work.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+COMMANDS = {
+    "train": "train a curriculum: quadcurr train curriculum=three_stage",
+    "bench": "simulator throughput and backend agreement as JSON: quadcurr bench [--out FILE]",
+}
+
+USAGE = "usage: quadcurr <command> [overrides]\n\ncommands:\n" + "\n".join(
+    f"  {name:<9} {text}" for name, text in COMMANDS.items()
+)
+
+
+def _flags_to_overrides(args: list[str], flags: tuple[str, ...]) -> list[str]:
+    """``--out FILE`` / ``--out=FILE`` become the Hydra override ``out=FILE``."""
+    out: list[str] = []
+    it = iter(args)
+    for arg in it:
+        name, eq, value = arg.partition("=")
+        if name.startswith("--") and name[2:] in flags:
+            if not eq:
+                value = next(it, "")
+                if not value:
+                    raise SystemExit(f"quadcurr: {name} needs a value")
+            out.append(f"{name[2:]}={value}")
+        else:
+            out.append(arg)
+    return out
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = list(sys.argv[1:] if argv is None else argv)
+    if not args or args[0] in ("-h", "--help", "help"):
+        print(USAGE)
+        return
+    command = args.pop(0)
+    if command not in COMMANDS:
+        print(f"quadcurr: unknown command '{command}'\n\n{USAGE}", file=sys.stderr)
+        raise SystemExit(2)
+    if command == "bench":
+        args = _flags_to_overrides(args, ("out",))
+    module = importlib.import_module(f"quadcurr.commands.{command}")
+    sys.argv = [f"quadcurr {command}", *args]
+    module.main()
+
+
+if __name__ == "__main__":
+    main()

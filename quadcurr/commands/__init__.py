@@ -1,0 +1,1 @@
+"""One module per ``quadcurr`` subcommand, each a thin ``@hydra.main`` over a plain function."""

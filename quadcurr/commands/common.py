@@ -1,0 +1,20 @@
+"""What every subcommand shares: where the configs live and how errors reach the user."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+from typing import Any
+
+from quadcurr.errors import ConfigError
+
+CONFIG_PATH = "pkg://quadcurr.conf"
+
+
+def run_reporting_errors(command: Callable[[Any], Any], cfg: Any) -> Any:
+    """Run ``command(cfg)``; a bad config becomes one line on stderr and exit status 2."""
+    try:
+        return command(cfg)
+    except ConfigError as exc:
+        print(f"quadcurr: {exc}", file=sys.stderr)
+        raise SystemExit(2) from None

@@ -1,0 +1,31 @@
+"""From policy actions in [−1, 1]⁴ to motor RPMs."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from quadcurr.configtools import check
+from quadcurr.vehicle import Vehicle
+
+
+@dataclass(frozen=True)
+class ActionSettings:
+    """``rpm = hover_rpm · (1 + scale · a)``; gym-pybullet-drones' RL map has scale 0.05 (±5 %)."""
+
+    scale: float = 0.05
+
+    def __post_init__(self) -> None:
+        check(0 < self.scale <= 1, "scale", f"must lie in (0, 1], got {self.scale}")
+
+
+def actions_to_rpm(actions: np.ndarray, vehicle: Vehicle, settings: ActionSettings) -> np.ndarray:
+    """(N, 4) actions, clipped to [−1, 1], as RPMs within [0, max_rpm]."""
+    a = np.clip(np.asarray(actions, dtype=np.float64), -1.0, 1.0)
+    return np.clip(vehicle.hover_rpm * (1.0 + settings.scale * a), 0.0, vehicle.max_rpm)
+
+
+def rpm_to_actions(rpm: np.ndarray, vehicle: Vehicle, settings: ActionSettings) -> np.ndarray:
+    """The actions that command ``rpm`` (inverse of :func:`actions_to_rpm` inside the range)."""
+    return (np.asarray(rpm, dtype=np.float64) / vehicle.hover_rpm - 1.0) / settings.scale

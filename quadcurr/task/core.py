@@ -1,0 +1,114 @@
+"""N episodes of the stabilization task over one simulator, stepped together.
+
+This is the one place that turns a simulator into the paper's MDP (actions → RPMs, reward,
+truncation, observation); the gymnasium ``Env`` and the SB3 ``VecEnv`` are thin wrappers.
+It never resets by itself: the wrappers decide when (``VecEnv`` auto-resets).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from quadcurr.sim.base import OMEGA, POS, Simulator
+from quadcurr.task.actions import actions_to_rpm
+from quadcurr.task.domains import InitDomain
+from quadcurr.task.observation import observe
+from quadcurr.task.reward import RewardTerms, compute_reward, exploration_height
+from quadcurr.task.settings import TaskSettings
+from quadcurr.vehicle import Vehicle
+
+
+@dataclass
+class StepResult:
+    """What one step returns for all N drones (before any auto-reset)."""
+
+    obs: np.ndarray
+    reward: np.ndarray  # unscaled R
+    terminated: np.ndarray
+    truncated: np.ndarray
+    terms: RewardTerms
+    states: np.ndarray
+    rpm: np.ndarray
+
+    @property
+    def done(self) -> np.ndarray:
+        return self.terminated | self.truncated
+
+
+class StabilizationTask:
+    def __init__(
+        self,
+        sim: Simulator,
+        vehicle: Vehicle,
+        settings: TaskSettings,
+        domain: InitDomain,
+        seed: int | None = None,
+    ) -> None:
+        self.sim = sim
+        self.n = sim.n
+        self.vehicle = vehicle
+        self.settings = settings
+        self.domain = domain
+        self.rng = np.random.default_rng(seed)
+        self.max_steps = int(round(settings.episode_s / sim.settings.dt))
+        self.max_tilt = np.radians(settings.max_tilt_deg)
+        self.targets = np.tile(np.asarray(settings.target.as_array()), (self.n, 1))
+        self.steps = np.zeros(self.n, dtype=np.int64)
+        self.start_distance = np.zeros(self.n)
+        self.height_bound = np.zeros(self.n)
+        self.prev_omega = np.zeros((self.n, 3))
+        self.states = np.zeros((self.n, 12))
+
+    @property
+    def obs_dim(self) -> int:
+        return self.settings.observation.dim
+
+    def reset(
+        self,
+        indices: np.ndarray | None = None,
+        states: np.ndarray | None = None,
+        targets: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """Start new episodes for drones ``indices`` (all when None); return their observations.
+
+        ``states`` (k, 12) default to samples from the domain; ``targets`` (k, 4) to the
+        configured target.
+        """
+        idx = np.arange(self.n) if indices is None else np.asarray(indices, dtype=np.int64)
+        if states is None:
+            states = self.domain.sample(self.rng, len(idx))
+        if targets is not None:
+            self.targets[idx] = targets
+        else:
+            self.targets[idx] = self.settings.target.as_array()
+        self.sim.reset(states, idx)
+        current = self.sim.states()[idx]
+        self.states[idx] = current
+        self.steps[idx] = 0
+        tgt = self.targets[idx]
+        self.start_distance[idx] = np.linalg.norm(current[:, POS] - tgt[:, :3], axis=1)
+        self.height_bound[idx] = exploration_height(current[:, 2], tgt[:, 2], self.settings.reward)
+        self.prev_omega[idx] = current[:, OMEGA]
+        return observe(current, tgt, self.settings.observation)
+
+    def step(self, actions: np.ndarray) -> StepResult:
+        rpm = actions_to_rpm(actions, self.vehicle, self.settings.action)
+        self.sim.step(rpm)
+        states = self.sim.states()
+        terms = compute_reward(
+            states, self.prev_omega, self.targets, self.start_distance, self.height_bound,
+            self.settings.reward,
+        )  # fmt: skip
+        self.steps += 1
+        self.prev_omega = states[:, OMEGA].copy()
+        self.states = states
+        tilted = (np.abs(states[:, 3]) > self.max_tilt) | (np.abs(states[:, 4]) > self.max_tilt)
+        ends = {"truncate": np.zeros(self.n, bool), "terminate": np.zeros(self.n, bool)}
+        ends[self.settings.out_of_bounds] |= terms.away
+        ends[self.settings.tilt_limit] |= tilted
+        terminated = ends["terminate"]
+        truncated = (ends["truncate"] | (self.steps >= self.max_steps)) & ~terminated
+        obs = observe(states, self.targets, self.settings.observation)
+        return StepResult(obs, terms.total, terminated, truncated, terms, states, rpm)
