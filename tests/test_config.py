@@ -1,0 +1,66 @@
+"""Bad configuration values fail before anything runs, naming the key."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from quadcurr.config import load_domain, load_environment
+from quadcurr.errors import ConfigError
+
+
+def test_packaged_configs_compose_and_validate(composer) -> None:
+    cfg = composer("bench")
+    vehicle, sim, task = load_environment(cfg)
+    assert vehicle.hover_rpm == pytest.approx(14468.4, abs=0.1)
+    assert sim.substeps == 8 and task.episode_s == 5.0
+    assert load_domain(cfg.domain, "domain").position.radius == 2.0
+
+
+@pytest.mark.parametrize(
+    ("override", "key"),
+    [
+        ("domain.position.radius=-1", "domain.position.radius"),
+        ("domain.roll_deg=[10,-10]", "domain.roll_deg"),
+        ("domain.position.shape=sphere", "domain.position.shape"),
+        ("sim.backend=gpu", "sim.backend"),
+        ("sim.control_hz=7", "sim.control_hz"),
+        ("vehicle.mass=0", "vehicle.mass"),
+        ("task.reward.delta_p=-0.1", "task.reward.delta_p"),
+        ("+task.bogus=1", "task.bogus"),
+        ("task.episode_s=fast", "task.episode_s"),
+        ("task.observation.kind=pixels", "task.observation.kind"),
+    ],
+)
+def test_bad_values_name_their_key(composer, override: str, key: str) -> None:
+    cfg = composer("bench", [override])
+    with pytest.raises(ConfigError) as info:
+        load_environment(cfg)
+        load_domain(cfg.domain, "domain")
+    assert info.value.key == key
+    assert key in str(info.value)
+
+
+def test_wrong_number_of_motors(composer) -> None:
+    cfg = composer("bench", ["vehicle.motors=[{x: 0.03, y: 0.0, spin: 1}, {x: -0.03, y: 0.0, spin: -1}]"])
+    with pytest.raises(ConfigError, match="vehicle.motors.*4 motors"):
+        load_environment(cfg)
+
+
+def test_annulus_needs_inner_below_outer(composer) -> None:
+    cfg = composer("bench", ["domain.position.shape=annulus", "+domain.position.inner_radius=3.0"])
+    with pytest.raises(ConfigError, match="domain.position.inner_radius"):
+        load_domain(cfg.domain, "domain")
+
+
+def test_cli_reports_bad_config_in_one_line_and_exits_2() -> None:
+    result = subprocess.run(
+        [sys.executable, "-m", "quadcurr.cli", "bench", "sim.backend=gpu"],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert result.returncode == 2
+    assert "invalid config 'sim.backend'" in result.stderr
+    assert "Traceback" not in result.stderr
+    assert result.stdout == ""
