@@ -1,0 +1,8 @@
+# The same network and PPO, sized for the vectorized simulator: many envs, large batches.
+defaults:
+  - paper
+  - _self_
+n_envs: 256
+n_steps: 64
+batch_size: 8192
+bounded_mean: true      # tanh on the action mean (LEARNING.md trap 1)

@@ -1,0 +1,33 @@
+# quadcurr train: a curriculum of PPO stages. `quadcurr train --cfg job` prints the result.
+defaults:
+  - vehicle: cf2x
+  - sim: default
+  - task: paper
+  - ppo: fast
+  - curriculum: three_stage
+  - budget: default
+  - _self_
+
+seed: 0
+resume: null              # a train run directory: continue it where it stopped
+progress: true            # a progress bar per stage
+mlflow:
+  tracking_uri: null      # null: sqlite:///mlflow.db here, what a bare `mlflow ui` shows
+  experiment: quadcurr
+  enabled: true
+
+# Learning-side choices (LEARNING.md traps 3, 4, 6); the reward and the stages stay the paper's.
+task:
+  reward_scale: 0.01      # the learner sees R/100; ECR is logged unscaled
+  observation:
+    kind: heading         # target-relative, in the drone's heading frame
+    clip_position: 0.3    # m
+
+hydra:
+  job:
+    chdir: false
+  run:
+    dir: runs/train/${now:%Y-%m-%d_%H-%M-%S}_${curriculum.name}_seed${seed}
+  sweep:
+    dir: runs/sweeps/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra.job.num}_${curriculum.name}_seed${seed}

@@ -1,0 +1,1 @@
+"""Evaluating controllers against the specification (SPEC §3)."""

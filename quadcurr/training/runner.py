@@ -1,0 +1,207 @@
+"""Running a curriculum: stage after stage, each from the last one's checkpoint.
+
+A run directory holds ``config.yaml`` (the resolved config), ``progress.json`` (what is
+done; rewritten atomically at every checkpoint), one folder per stage with its checkpoints,
+and at the end ``summary.json``. ``resume=<run dir>`` reads the first two and goes on from
+the last checkpoint, in the same MLflow runs, without repeating finished stages.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import torch
+from omegaconf import DictConfig, OmegaConf
+
+from quadcurr.envs.vec_env import QuadVecEnv
+from quadcurr.training.curriculum import Stage, TrainPlan, load_plan
+from quadcurr.training.monitor import StageMonitor, StageProgress
+from quadcurr.training.ppo import load_ppo, new_ppo
+from quadcurr.training.tracking import Tracker
+
+CONFIG_FILE, PROGRESS_FILE, SUMMARY_FILE = "config.yaml", "progress.json", "summary.json"
+CHECKPOINT, FINAL = "checkpoint.zip", "final.zip"
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Replace ``path`` in one step, so a kill never leaves half a file."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def save_model_atomic(model: Any, path: Path) -> None:
+    tmp = path.with_name(f".{path.stem}.tmp.zip")
+    model.save(tmp)
+    os.replace(tmp, path)
+
+
+@dataclasses.dataclass
+class RunState:
+    """``progress.json``: the MLflow parent run and each started stage's record."""
+
+    parent_run_id: str | None
+    stages: list[StageProgress]
+    started_at: float
+
+    def save(self, run_dir: Path) -> None:
+        data = {
+            "parent_run_id": self.parent_run_id,
+            "started_at": self.started_at,
+            "stages": [dataclasses.asdict(s) for s in self.stages],
+        }
+        write_atomic(run_dir / PROGRESS_FILE, json.dumps(data, indent=2))
+
+    @classmethod
+    def load(cls, run_dir: Path) -> RunState:
+        data = json.loads((run_dir / PROGRESS_FILE).read_text())
+        stages = []
+        for s in data["stages"]:
+            s["ecr_history"] = [tuple(p) for p in s["ecr_history"]]
+            stages.append(StageProgress(**s))
+        return cls(data["parent_run_id"], stages, data["started_at"])
+
+
+class CurriculumRunner:
+    def __init__(self, plan: TrainPlan, cfg: DictConfig, run_dir: Path, tags: dict[str, str]) -> None:
+        self.plan, self.cfg, self.run_dir, self.tags = plan, cfg, run_dir, tags
+        self.tracker = Tracker(plan.run.tracking)
+
+    # public -----------------------------------------------------------------------------
+    def run(self, state: RunState | None = None) -> dict[str, Any]:
+        torch.set_num_threads(self.plan.stages[0].ppo.torch_threads)
+        if state is None:
+            state = self._start()
+        else:
+            self.tracker.reopen(state.parent_run_id)
+        previous: Path | None = None
+        for index, stage in enumerate(self.plan.stages):
+            record = state.stages[index] if index < len(state.stages) else None
+            stage_dir = self.run_dir / f"{index + 1}_{stage.name}"
+            if record is not None and record.stop_reason is not None:
+                previous = stage_dir / FINAL
+                continue
+            stage_dir.mkdir(parents=True, exist_ok=True)
+            if record is None:
+                record = StageProgress(name=stage.name)
+                record.run_id = self.tracker.start(
+                    f"{index + 1}_{stage.name}", {**self.tags, "stage": stage.name, "stage_index": str(index)},
+                    parent=state.parent_run_id,
+                )  # fmt: skip
+                self.tracker.params(record.run_id, {"stage": dataclasses.asdict(stage)})
+                state.stages.append(record)
+                resume_from = previous
+            else:
+                self.tracker.reopen(record.run_id)
+                resume_from = stage_dir / CHECKPOINT if (stage_dir / CHECKPOINT).exists() else previous
+            self._run_stage(index, stage, record, state, stage_dir, resume_from, fresh=record.timesteps == 0)
+            previous = stage_dir / FINAL
+        return self._finish(state, previous)
+
+    # stages -----------------------------------------------------------------------------
+    def _start(self) -> RunState:
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        write_atomic(self.run_dir / CONFIG_FILE, OmegaConf.to_yaml(self.cfg, resolve=True))
+        parent = self.tracker.start(f"{self.plan.curriculum}_seed{self.plan.run.seed}", self.tags)
+        self.tracker.params(parent, OmegaConf.to_container(self.cfg, resolve=True))  # type: ignore[arg-type]
+        self.tracker.artifact(parent, self.run_dir / CONFIG_FILE)
+        state = RunState(parent, [], time.time())
+        state.save(self.run_dir)
+        return state
+
+    def _run_stage(
+        self, index: int, stage: Stage, record: StageProgress, state: RunState, stage_dir: Path,
+        resume_from: Path | None, fresh: bool,
+    ) -> None:  # fmt: skip
+        env = QuadVecEnv(
+            stage.ppo.n_envs, self.plan.vehicle, self.plan.sim, stage.task, stage.domain,
+            seed=self.plan.run.seed * 1000 + index,
+        )  # fmt: skip
+        seed = self.plan.run.seed * 1000 + index
+        model = new_ppo(env, stage.ppo, seed) if resume_from is None else load_ppo(resume_from, env, stage.ppo, seed)
+        if fresh:
+            record.start_timesteps = model.num_timesteps
+
+        def save_checkpoint() -> None:
+            save_model_atomic(model, stage_dir / CHECKPOINT)
+            state.save(self.run_dir)
+
+        def log_metrics(values: dict[str, float], step: int) -> None:
+            self.tracker.metrics(record.run_id, values, step)
+
+        monitor = StageMonitor(self.plan, stage, record, log_metrics, save_checkpoint, env.task.max_steps)
+        remaining = stage.stop.max_timesteps - record.timesteps
+        try:
+            model.learn(total_timesteps=remaining, callback=monitor, reset_num_timesteps=False)
+        except KeyboardInterrupt:
+            save_checkpoint()
+            for run_id in (record.run_id, state.parent_run_id):
+                self.tracker.finish(run_id, "KILLED")
+            print(f"\ninterrupted: checkpoint saved; continue with  quadcurr train resume={self.run_dir}",
+                  file=sys.stderr)  # fmt: skip
+            raise SystemExit(130) from None
+        record.timesteps = model.num_timesteps - record.start_timesteps
+        record.stop_reason = record.stop_reason or "max_timesteps"
+        save_model_atomic(model, stage_dir / FINAL)
+        (stage_dir / CHECKPOINT).unlink(missing_ok=True)
+        state.save(self.run_dir)
+        self.tracker.metrics(
+            record.run_id, {"final_ecr": record.final_ecr or float("nan"), "wall_clock_s": record.wall_clock_s},
+            model.num_timesteps,
+        )  # fmt: skip
+        self.tracker.tag(record.run_id, "stop_reason", record.stop_reason)
+        self.tracker.artifact(record.run_id, stage_dir / FINAL, "checkpoint")
+        self.tracker.finish(record.run_id)
+
+    def _finish(self, state: RunState, policy: Path | None) -> dict[str, Any]:
+        stages = [
+            {
+                "name": s.name,
+                "timesteps": s.timesteps,
+                "wall_clock_s": s.wall_clock_s,
+                "stop_reason": s.stop_reason,
+                "final_ecr": s.final_ecr,
+            }
+            for s in state.stages
+        ]
+        summary = {
+            "curriculum": self.plan.curriculum,
+            "seed": self.plan.run.seed,
+            "stages": stages,
+            "total_timesteps": sum(s["timesteps"] for s in stages),
+            "total_wall_clock_s": sum(s["wall_clock_s"] for s in stages),
+            "mlflow_run_id": state.parent_run_id,
+            "policy": str(policy) if policy else None,
+        }
+        write_atomic(self.run_dir / SUMMARY_FILE, json.dumps(summary, indent=2))
+        parent = state.parent_run_id
+        self.tracker.metrics(
+            parent, {"total_timesteps": summary["total_timesteps"], "total_wall_clock_s": summary["total_wall_clock_s"]},
+            summary["total_timesteps"],
+        )  # fmt: skip
+        self.tracker.artifact(parent, self.run_dir / SUMMARY_FILE)
+        self.tracker.finish(parent)
+        return summary
+
+
+def train(cfg: DictConfig, run_dir: Path, tags: dict[str, str] | None = None) -> dict[str, Any]:
+    """Validate ``cfg`` and run its curriculum in ``run_dir``, or resume ``cfg.resume``."""
+    if cfg.get("resume"):
+        run_dir = Path(cfg.resume)
+        if not (run_dir / PROGRESS_FILE).exists():
+            from quadcurr.errors import ConfigError
+
+            raise ConfigError("resume", f"{run_dir} is not a quadcurr train run (no {PROGRESS_FILE})")
+        saved = OmegaConf.load(run_dir / CONFIG_FILE)
+        assert isinstance(saved, DictConfig)
+        plan = load_plan(saved)
+        state = RunState.load(run_dir)
+        return CurriculumRunner(plan, saved, run_dir, tags or {}).run(state)
+    plan = load_plan(cfg)
+    return CurriculumRunner(plan, cfg, run_dir, tags or {}).run()

@@ -1,0 +1,114 @@
+"""Settings of PPO and of a stage's stop criteria."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+from quadcurr.configtools import check
+
+
+@dataclass(frozen=True)
+class PPOSettings:
+    """Stable-Baselines3 PPO and its MlpPolicy (the paper's Table I in ``conf/ppo/paper.yaml``)."""
+
+    n_envs: int = 256
+    n_steps: int = 64
+    batch_size: int = 8192
+    n_epochs: int = 10
+    learning_rate: float = 3e-4
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    clip_range: float = 0.2
+    ent_coef: float = 0.0
+    vf_coef: float = 0.5
+    max_grad_norm: float = 0.5
+    actor: tuple[int, ...] = (64, 64)
+    critic: tuple[int, ...] = (64, 64)
+    activation: Literal["tanh", "relu"] = "tanh"
+    log_std_init: float = 0.0
+    # tanh on the Gaussian mean: SB3's unbounded mean drifts past the [-1, 1] clip and freezes
+    # learning (LEARNING.md trap 1); false gives SB3's stock MlpPolicy.
+    bounded_mean: bool = True
+    torch_threads: int = 1
+
+    def __post_init__(self) -> None:
+        for name in ("n_envs", "n_steps", "batch_size", "n_epochs", "torch_threads"):
+            check(getattr(self, name) >= 1, name, f"must be at least 1, got {getattr(self, name)}")
+        check(self.learning_rate > 0, "learning_rate", f"must be positive, got {self.learning_rate}")
+        check(0 < self.gamma <= 1, "gamma", f"must lie in (0, 1], got {self.gamma}")
+        check(0 <= self.gae_lambda <= 1, "gae_lambda", f"must lie in [0, 1], got {self.gae_lambda}")
+        check(
+            self.batch_size <= self.n_envs * self.n_steps,
+            "batch_size",
+            f"{self.batch_size} exceeds the rollout of n_envs·n_steps = {self.n_envs * self.n_steps}",
+        )
+
+    @property
+    def rollout_size(self) -> int:
+        return self.n_envs * self.n_steps
+
+
+@dataclass(frozen=True)
+class PlateauRule:
+    """ECR counts as stable when, over the last ``window`` timesteps, its per-rollout values
+    stay within ``tolerance`` · |their mean| of each other (the paper: ≥ 1M steps)."""
+
+    window: int = 1_000_000
+    tolerance: float = 0.05
+
+    def __post_init__(self) -> None:
+        check(self.window > 0, "window", f"must be positive, got {self.window}")
+        check(self.tolerance >= 0, "tolerance", f"must be non-negative, got {self.tolerance}")
+
+
+@dataclass(frozen=True)
+class SpecRule:
+    """Stop once a periodic deterministic evaluation meets the spec often enough."""
+
+    every: int = 1_000_000  # timesteps between evaluations
+    trials: int = 64
+    seconds: float = 8.0
+    success_rate: float = 0.95
+
+    def __post_init__(self) -> None:
+        check(self.every > 0, "every", f"must be positive, got {self.every}")
+        check(self.trials > 0, "trials", f"must be positive, got {self.trials}")
+        check(self.seconds > 1, "seconds", f"must exceed 1 s, got {self.seconds}")
+        check(0 < self.success_rate <= 1, "success_rate", f"must lie in (0, 1], got {self.success_rate}")
+
+
+@dataclass(frozen=True)
+class StopSettings:
+    """When a stage ends: a timestep cap always; an ECR plateau and a spec check optionally."""
+
+    max_timesteps: int = 1_000_000
+    min_timesteps: int = 0
+    plateau: PlateauRule | None = None
+    spec: SpecRule | None = None
+
+    def __post_init__(self) -> None:
+        check(self.max_timesteps > 0, "max_timesteps", f"must be positive, got {self.max_timesteps}")
+        check(
+            0 <= self.min_timesteps <= self.max_timesteps,
+            "min_timesteps",
+            f"must lie in [0, max_timesteps = {self.max_timesteps}], got {self.min_timesteps}",
+        )
+
+
+@dataclass(frozen=True)
+class TrackingSettings:
+    """MLflow: ``tracking_uri`` null means ``sqlite:///mlflow.db`` in the working directory,
+    the store a bare ``mlflow ui`` there reads."""
+
+    tracking_uri: str | None = None
+    experiment: str = "quadcurr"
+    enabled: bool = True
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    seed: int = 0
+    checkpoint_every: int = 500_000
+    progress: bool = True
+    tracking: TrackingSettings = field(default_factory=TrackingSettings)

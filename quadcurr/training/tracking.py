@@ -1,0 +1,104 @@
+"""MLflow tracking: a parent run per curriculum, a nested child run per stage.
+
+Runs are addressed by id through ``MlflowClient`` (no global "active run"), so a resumed
+training writes into the very runs it started. ``mlflow`` is imported lazily: it costs
+seconds, and a bad config must fail before that.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from quadcurr.training.settings import TrackingSettings
+
+DEFAULT_TRACKING_URI = "sqlite:///mlflow.db"
+
+
+def flatten(values: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """Nested mapping -> {"a.b.c": value}, lists kept as their string form."""
+    flat: dict[str, Any] = {}
+    for key, value in values.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            flat.update(flatten(value, f"{name}."))
+        else:
+            flat[name] = value
+    return flat
+
+
+class Tracker:
+    """Logs to MLflow, or nowhere when tracking is disabled."""
+
+    def __init__(self, settings: TrackingSettings) -> None:
+        self.enabled = settings.enabled
+        self.settings = settings
+        self._client: Any = None
+        self._experiment_id: str | None = None
+
+    @property
+    def client(self) -> Any:
+        if self._client is None:
+            import mlflow
+            from mlflow.tracking import MlflowClient
+
+            uri = self.settings.tracking_uri or DEFAULT_TRACKING_URI
+            mlflow.set_tracking_uri(uri)
+            self._client = MlflowClient(tracking_uri=uri)
+            experiment = self._client.get_experiment_by_name(self.settings.experiment)
+            self._experiment_id = (
+                experiment.experiment_id
+                if experiment is not None
+                else self._client.create_experiment(self.settings.experiment)
+            )
+        return self._client
+
+    def start(self, name: str, tags: Mapping[str, str], parent: str | None = None) -> str | None:
+        """Create a run and return its id (None when disabled)."""
+        if not self.enabled:
+            return None
+        all_tags = dict(tags)
+        if parent is not None:
+            all_tags["mlflow.parentRunId"] = parent
+        run = self.client.create_run(self._experiment_id, run_name=name, tags=all_tags)
+        return run.info.run_id
+
+    def reopen(self, run_id: str | None) -> None:
+        """Mark a run that a resumed training continues as running again."""
+        if run_id is not None and self.enabled:
+            self.client.update_run(run_id, status="RUNNING")
+
+    def params(self, run_id: str | None, values: Mapping[str, Any]) -> None:
+        if run_id is None:
+            return
+        from mlflow.entities import Param
+
+        flat = [Param(k, str(v)[:6000]) for k, v in flatten(values).items()]
+        existing = self.client.get_run(run_id).data.params
+        fresh = [p for p in flat if p.key not in existing]
+        for start in range(0, len(fresh), 100):
+            self.client.log_batch(run_id, params=fresh[start : start + 100])
+
+    def metrics(self, run_id: str | None, values: Mapping[str, float], step: int) -> None:
+        if run_id is None:
+            return
+        import time
+
+        from mlflow.entities import Metric
+
+        now = int(time.time() * 1000)
+        batch = [Metric(k, float(v), now, int(step)) for k, v in values.items()]
+        self.client.log_batch(run_id, metrics=batch)
+
+    def artifact(self, run_id: str | None, path: Path, folder: str | None = None) -> None:
+        if run_id is not None:
+            self.client.log_artifact(run_id, str(path), folder)
+
+    def tag(self, run_id: str | None, key: str, value: str) -> None:
+        if run_id is not None:
+            self.client.set_tag(run_id, key, value)
+
+    def finish(self, run_id: str | None, status: str = "FINISHED") -> None:
+        if run_id is not None:
+            self.client.set_terminated(run_id, status=status)
