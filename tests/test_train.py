@@ -1,0 +1,155 @@
+"""Curriculum training end to end: outputs, MLflow runs, handoff, stop rules, bad configs."""
+
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from omegaconf import DictConfig, open_dict
+from stable_baselines3 import PPO
+
+from quadcurr.errors import ConfigError
+from quadcurr.training import runner
+from quadcurr.training.curriculum import load_plan
+from quadcurr.training.monitor import plateau_reached
+from quadcurr.training.runner import train
+
+CURRICULA = ["three_stage", "one_stage", "skip_omega1", "skip_omega2"]
+
+
+def smoke_cfg(composer, tmp_path: Path, *overrides: str) -> DictConfig:
+    return composer(
+        "train",
+        ["budget=smoke", "progress=false", f"mlflow.tracking_uri=sqlite:///{tmp_path}/mlflow.db", *overrides],
+    )
+
+
+def mlflow_runs(tmp_path: Path) -> list:
+    from mlflow.tracking import MlflowClient
+
+    client = MlflowClient(f"sqlite:///{tmp_path}/mlflow.db")
+    experiment = client.get_experiment_by_name("quadcurr")
+    return [] if experiment is None else client.search_runs([experiment.experiment_id])
+
+
+@pytest.mark.parametrize("curriculum", CURRICULA)
+def test_every_curriculum_composes_and_validates(composer, curriculum: str) -> None:
+    plan = load_plan(composer("train", [f"curriculum={curriculum}"]))
+    assert plan.curriculum == curriculum
+    assert plan.stages[-1].domain.linear_velocity == (-1.0, 1.0)  # every curriculum ends in Ω3
+
+
+def test_paper_ppo_matches_table_one(composer) -> None:
+    ppo = load_plan(composer("train", ["ppo=paper"])).stages[0].ppo
+    assert (ppo.n_envs, ppo.batch_size, ppo.n_epochs, ppo.learning_rate, ppo.gamma) == (4, 128, 10, 3e-4, 0.99)
+    assert ppo.actor == ppo.critic == (64, 64) and ppo.activation == "tanh"
+
+
+def test_smoke_curriculum_leaves_summary_checkpoints_and_mlflow_runs(composer, tmp_path: Path) -> None:
+    run_dir = tmp_path / "run"
+    summary = train(smoke_cfg(composer, tmp_path), run_dir, {"curriculum": "three_stage"})
+    on_disk = json.loads((run_dir / "summary.json").read_text())
+    assert on_disk == summary
+    assert set(summary) == {
+        "curriculum", "seed", "stages", "total_timesteps", "total_wall_clock_s", "mlflow_run_id", "policy",
+    }  # fmt: skip
+    assert [s["name"] for s in summary["stages"]] == ["omega1", "omega2", "omega3"]
+    for index, stage in enumerate(summary["stages"], start=1):
+        assert stage["timesteps"] >= 4096 and stage["wall_clock_s"] > 0
+        assert stage["stop_reason"] == "max_timesteps" and np.isfinite(stage["final_ecr"])
+        assert (run_dir / f"{index}_{stage['name']}" / "final.zip").exists()
+    assert summary["total_timesteps"] == sum(s["timesteps"] for s in summary["stages"])
+    assert Path(summary["policy"]) == run_dir / "3_omega3" / "final.zip"
+    assert (run_dir / "config.yaml").read_text().count("omega3") >= 1
+
+    runs = mlflow_runs(tmp_path)
+    parents = [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
+    children = [r for r in runs if r.data.tags.get("mlflow.parentRunId") == summary["mlflow_run_id"]]
+    assert len(parents) == 1 and parents[0].info.run_id == summary["mlflow_run_id"]
+    assert sorted(r.data.tags["stage"] for r in children) == ["omega1", "omega2", "omega3"]
+    assert parents[0].data.params["curriculum.name"] == "three_stage"
+    from mlflow.tracking import MlflowClient
+
+    client = MlflowClient(f"sqlite:///{tmp_path}/mlflow.db")
+    last_step = -1
+    for child in sorted(children, key=lambda r: int(r.data.tags["stage_index"])):
+        steps = [m.step for m in client.get_metric_history(child.info.run_id, "ecr")]
+        assert steps and steps == sorted(steps) and steps[0] > last_step
+        last_step = steps[-1]
+        assert child.info.status == "FINISHED"
+
+
+def test_next_stage_starts_from_previous_final_policy(composer, tmp_path: Path, monkeypatch) -> None:
+    loaded: list[dict] = []
+    original = runner.load_ppo
+
+    def recording_load(path, env, settings, seed):
+        model = original(path, env, settings, seed)
+        loaded.append({
+            "path": Path(path),
+            "params": {k: v.clone() for k, v in model.policy.state_dict().items()},
+            "optimizer": copy.deepcopy(model.policy.optimizer.state_dict()),
+            "num_timesteps": model.num_timesteps,
+        })  # fmt: skip
+        return model
+
+    monkeypatch.setattr(runner, "load_ppo", recording_load)
+    run_dir = tmp_path / "run"
+    train(smoke_cfg(composer, tmp_path, "curriculum=skip_omega2", "mlflow.enabled=false"), run_dir)
+    assert len(loaded) == 1 and loaded[0]["path"] == run_dir / "1_omega1" / "final.zip"
+    stage1 = PPO.load(run_dir / "1_omega1" / "final.zip", device="cpu")
+    for key, value in stage1.policy.state_dict().items():
+        assert torch.equal(loaded[0]["params"][key], value), key
+    saved_optimizer = stage1.policy.optimizer.state_dict()["state"]
+    assert saved_optimizer, "Adam moments must travel with the policy"
+    for key, moments in saved_optimizer.items():
+        assert torch.equal(loaded[0]["optimizer"]["state"][key]["exp_avg"], moments["exp_avg"])
+    assert loaded[0]["num_timesteps"] == stage1.num_timesteps
+
+
+@pytest.mark.parametrize(
+    ("override", "key"),
+    [
+        ("~curriculum.stages", "curriculum.stages"),
+        ("+curriculum.stages.omega1.bogus=1", "curriculum.stages.omega1.bogus"),
+        ("curriculum.stages.omega2.domain.position.radius=-2", "curriculum.stages.omega2.domain.position.radius"),
+        ("ppo.batch_size=1000000", "curriculum.stages.omega1.ppo.batch_size"),
+        ("budget.stop.min_timesteps=99999999", "curriculum.stages.omega1.stop.min_timesteps"),
+        ("sim.backend=pybullet", "sim.backend"),
+        ("+curriculum.stages.omega3.task.observation.kind=paper", "curriculum.stages.omega3.task.observation"),
+    ],
+)
+def test_bad_training_configs_fail_before_anything_is_written(composer, tmp_path: Path, override: str, key: str) -> None:
+    with pytest.raises(ConfigError) as info:
+        train(smoke_cfg(composer, tmp_path, override), tmp_path / "run")
+    assert info.value.key == key
+    assert not (tmp_path / "run").exists()
+    assert not (tmp_path / "mlflow.db").exists()
+
+
+def test_resume_needs_a_run_directory(composer, tmp_path: Path) -> None:
+    with pytest.raises(ConfigError, match="resume"):
+        train(smoke_cfg(composer, tmp_path, f"resume={tmp_path}"), tmp_path / "run")
+
+
+def test_plateau_rule() -> None:
+    flat = [(t, 100.0 + (t % 3)) for t in range(0, 2_000_001, 100_000)]
+    assert plateau_reached(flat, window=1_000_000, tolerance=0.05)
+    rising = [(t, 100.0 + t / 10_000) for t in range(0, 2_000_001, 100_000)]
+    assert not plateau_reached(rising, window=1_000_000, tolerance=0.05)
+    short = flat[:5]  # spans only 400k steps
+    assert not plateau_reached(short, window=1_000_000, tolerance=0.05)
+
+
+def test_plateau_stops_a_stage_early(composer, tmp_path: Path) -> None:
+    cfg = smoke_cfg(
+        composer, tmp_path, "curriculum=one_stage", "mlflow.enabled=false",
+        "budget.stop.max_timesteps=60000", "+budget.stop.plateau={window: 4000, tolerance: 10.0}",
+    )  # fmt: skip
+    summary = train(cfg, tmp_path / "run")
+    assert summary["stages"][0]["stop_reason"] == "ecr_plateau"
+    assert summary["stages"][0]["timesteps"] < 60000
