@@ -1,0 +1,64 @@
+"""A training killed with SIGKILL resumes at its last checkpoint, in the same MLflow runs."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from mlflow.tracking import MlflowClient
+
+STAGE_CAP = 24576
+
+
+def quadcurr(*args: str, cwd: Path) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "quadcurr.cli", *args], cwd=cwd,
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    )  # fmt: skip
+
+
+def test_sigkill_then_resume_finishes_without_repeating_work(tmp_path: Path) -> None:
+    run_dir = tmp_path / "run"
+    uri = f"sqlite:///{tmp_path}/mlflow.db"
+    first = quadcurr(
+        "train", "curriculum=skip_omega2", "budget=smoke", f"budget.stop.max_timesteps={STAGE_CAP}",
+        "budget.checkpoint_every=4096", "progress=false", f"mlflow.tracking_uri={uri}",
+        f"hydra.run.dir={run_dir}", cwd=tmp_path,
+    )  # fmt: skip
+    checkpoint = run_dir / "2_omega3" / "checkpoint.zip"
+    deadline = time.time() + 240
+    while not checkpoint.exists() and first.poll() is None and time.time() < deadline:
+        time.sleep(0.05)
+    assert checkpoint.exists(), first.communicate()[0]
+    os.kill(first.pid, signal.SIGKILL)
+    first.wait()
+    assert not (run_dir / "summary.json").exists()
+    before = json.loads((run_dir / "progress.json").read_text())
+    stage1_final = run_dir / "1_omega1" / "final.zip"
+    stage1_mtime = stage1_final.stat().st_mtime_ns
+    killed_at = before["stages"][1]["timesteps"]
+    assert 0 < killed_at < STAGE_CAP
+
+    second = quadcurr("train", f"resume={run_dir}", "hydra.run.dir=" + str(tmp_path / "unused"), cwd=tmp_path)
+    output = second.communicate(timeout=240)[0]
+    assert second.returncode == 0, output
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert [s["name"] for s in summary["stages"]] == ["omega1", "omega3"]
+    assert stage1_final.stat().st_mtime_ns == stage1_mtime, "finished stage must not be re-run"
+    for key in ("timesteps", "wall_clock_s", "stop_reason"):
+        assert summary["stages"][0][key] == before["stages"][0][key], key
+    assert STAGE_CAP <= summary["stages"][1]["timesteps"] < STAGE_CAP + 2048 + 32
+    assert summary["mlflow_run_id"] == before["parent_run_id"]
+
+    client = MlflowClient(uri)
+    runs = client.search_runs([client.get_experiment_by_name("quadcurr").experiment_id])
+    assert len(runs) == 3  # one parent, two stages: the resume reused them
+    child = client.get_run(before["stages"][1]["run_id"])
+    assert child.info.status == "FINISHED"
+    steps = [m.step for m in client.get_metric_history(child.info.run_id, "stage_timesteps")]
+    assert steps == sorted(steps), "resumed metrics continue the step axis, not restart it"
