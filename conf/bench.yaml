@@ -4,6 +4,8 @@ defaults:
   - sim: default
   - task: paper
   - domain: omega3
+  - ppo@ppo_presets.paper: paper   # training throughput of both PPO presets
+  - ppo@ppo_presets.fast: fast
   - _self_
   - override hydra/job_logging: disabled
   - override hydra/hydra_logging: disabled
@@ -13,6 +15,7 @@ seed: 0
 min_seconds: 1.0          # time each measurement at least this long
 vector_n_envs: [1, 64, 256, 1024, 4096, 8192]
 agreement_horizon_s: 1.0
+ppo_rollouts: 2           # timed PPO rollouts + updates per preset (after one warm-up)
 
 hydra:
   output_subdir: null

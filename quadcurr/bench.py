@@ -1,4 +1,5 @@
-"""Throughput of both simulator backends (30 Hz env steps incl. reward and observation)."""
+"""Throughput of both simulator backends (30 Hz env steps incl. reward and observation) and
+of PPO training (env + learning) per preset."""
 
 from __future__ import annotations
 
@@ -12,6 +13,8 @@ from quadcurr.envs.vec_env import QuadVecEnv
 from quadcurr.sim import SimSettings
 from quadcurr.task.domains import InitDomain
 from quadcurr.task.settings import TaskSettings
+from quadcurr.training.ppo import new_ppo
+from quadcurr.training.settings import PPOSettings
 from quadcurr.vehicle import Vehicle
 
 
@@ -48,3 +51,20 @@ def vector_rate(
         env.step(actions[calls % len(actions)])
         calls += 1
     return calls * n_envs / elapsed
+
+
+def ppo_rate(
+    vehicle: Vehicle, sim: SimSettings, task: TaskSettings, domain: InitDomain, ppo: PPOSettings,
+    rollouts: int, seed: int,
+) -> float:  # fmt: skip
+    """Samples/s of PPO learning on the vector env: ``rollouts`` rollouts and updates, timed
+    after a first untimed one (torch warm-up, kernel compile)."""
+    import torch
+
+    torch.set_num_threads(ppo.torch_threads)
+    env = QuadVecEnv(ppo.n_envs, vehicle, replace(sim, backend="vector"), task, domain, seed)
+    model = new_ppo(env, ppo, seed)
+    model.learn(total_timesteps=ppo.rollout_size)
+    start = time.perf_counter()
+    model.learn(total_timesteps=rollouts * ppo.rollout_size, reset_num_timesteps=False)
+    return rollouts * ppo.rollout_size / (time.perf_counter() - start)

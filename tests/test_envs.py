@@ -150,3 +150,27 @@ def test_vec_env_seed_makes_resets_reproducible() -> None:
 
     np.testing.assert_array_equal(first_obs(1), first_obs(1))
     assert not np.array_equal(first_obs(1), first_obs(2))
+
+
+def test_vec_env_bootstraps_truncations_in_one_batch() -> None:
+    """With a value function attached, truncated steps earn γ·V(terminal obs) here, once."""
+
+    def run(bootstrap: bool) -> tuple[np.ndarray, np.ndarray, list]:
+        env = QuadVecEnv(32, Vehicle(), SimSettings(), TaskSettings(), OMEGA3, seed=0)
+        if bootstrap:
+            env.set_bootstrap(lambda obs: np.full(len(obs), 10.0), gamma=0.5)
+        env.reset()
+        rng = np.random.default_rng(0)
+        for _ in range(40):
+            _, reward, done, infos = env.step(rng.uniform(-1, 1, (32, 4)).astype(np.float32))
+            if done.any():
+                return reward, done, infos
+        raise AssertionError("no episode ended")
+
+    plain_reward, done, plain_infos = run(False)
+    reward, _, infos = run(True)
+    for i in np.flatnonzero(done):
+        assert infos[i]["truncated"] and not infos[i]["TimeLimit.truncated"]
+        assert plain_infos[i]["TimeLimit.truncated"]
+        assert reward[i] == pytest.approx(plain_reward[i] + 5.0)
+    np.testing.assert_array_equal(reward[~done], plain_reward[~done])

@@ -18,7 +18,7 @@ from quadcurr.training.curriculum import load_plan
 from quadcurr.training.monitor import plateau_reached
 from quadcurr.training.runner import train
 
-CURRICULA = ["three_stage", "one_stage", "skip_omega1", "skip_omega2"]
+CURRICULA = ["three_stage", "four_stage", "one_stage", "skip_omega1", "skip_omega2"]
 
 
 def smoke_cfg(composer, tmp_path: Path, *overrides: str) -> DictConfig:
@@ -153,3 +153,19 @@ def test_plateau_stops_a_stage_early(composer, tmp_path: Path) -> None:
     summary = train(cfg, tmp_path / "run")
     assert summary["stages"][0]["stop_reason"] == "ecr_plateau"
     assert summary["stages"][0]["timesteps"] < 60000
+
+
+def test_short_real_training_raises_the_ecr(composer, tmp_path: Path) -> None:
+    """Ω1 on the vector simulator, 200k steps of ppo=fast: far above the untrained policy."""
+    cfg = composer(
+        "train",
+        [
+            "curriculum=skip_omega2", "~curriculum.stages.omega3", "progress=false", "mlflow.enabled=false",
+            "curriculum.stages.omega1.stop.max_timesteps=200000", "budget.checkpoint_every=1000000",
+        ],
+    )  # fmt: skip
+    train(cfg, tmp_path / "run")
+    progress = json.loads((tmp_path / "run" / "progress.json").read_text())
+    history = progress["stages"][0]["ecr_history"]
+    untrained, trained = history[0][1], np.mean([ecr for _, ecr in history[-3:]])
+    assert trained > 1500 and trained > 5 * untrained, (untrained, trained)

@@ -1,4 +1,4 @@
-"""``quadcurr bench [--out FILE] [overrides]``: backend throughput and agreement as JSON."""
+"""``quadcurr bench [--out FILE] [overrides]``: throughput and backend agreement as JSON."""
 
 from __future__ import annotations
 
@@ -12,18 +12,21 @@ from quadcurr.commands.common import CONFIG_PATH, run_reporting_errors
 
 
 def bench(cfg: DictConfig) -> dict:
-    from quadcurr.bench import pybullet_rate, vector_rate
+    from quadcurr.bench import ppo_rate, pybullet_rate, vector_rate
     from quadcurr.config import load_domain, load_environment
+    from quadcurr.configtools import build
+    from quadcurr.errors import ConfigError
     from quadcurr.sim.agreement import backend_agreement
+    from quadcurr.training.settings import PPOSettings
 
     vehicle, sim, task = load_environment(cfg)
     domain = load_domain(cfg.domain, "domain")
+    presets = {name: build(PPOSettings, values, f"ppo_presets.{name}") for name, values in cfg.ppo_presets.items()}
     sizes = [int(n) for n in cfg.vector_n_envs]
     if not sizes or min(sizes) < 1:
-        from quadcurr.errors import ConfigError
-
         raise ConfigError("vector_n_envs", f"needs positive env counts, got {sizes}")
     seconds, seed = float(cfg.min_seconds), int(cfg.seed)
+
     report: dict = {
         "pybullet": {"n_envs": 1, "env_steps_per_s": pybullet_rate(vehicle, sim, task, domain, seconds, seed)},
         "vector": [
@@ -36,6 +39,12 @@ def bench(cfg: DictConfig) -> dict:
         "n_envs": best["n_envs"],
         "speedup_vs_pybullet": best["env_steps_per_s"] / report["pybullet"]["env_steps_per_s"],
     }
+    report["ppo"] = {
+        name: {"samples_per_s": ppo_rate(vehicle, sim, task, domain, ppo, int(cfg.ppo_rollouts), seed)}
+        for name, ppo in presets.items()
+    }
+    if {"paper", "fast"} <= set(presets):
+        report["ppo"]["fast_vs_paper"] = report["ppo"]["fast"]["samples_per_s"] / report["ppo"]["paper"]["samples_per_s"]
     report["agreement"] = backend_agreement(
         vehicle, sim, float(cfg.agreement_horizon_s), seed=seed, random_start=domain
     )

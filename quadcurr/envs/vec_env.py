@@ -3,12 +3,17 @@
 Episode statistics are kept here (not by ``VecMonitor``) because the learner's reward may be
 scaled while the ECR the paper reports is the unscaled return; ``info["episode"]["r"]`` is
 unscaled, so SB3's ``ep_rew_mean`` is the paper's ECR.
+
+Truncated episodes are bootstrapped (reward += γ·V(terminal observation)). SB3 does that one
+episode at a time, a value-network call each, which made it the cost of a whole PPO rollout
+here (thousands of early truncations per rollout); with :meth:`QuadVecEnv.set_bootstrap`
+this env does it for all of them in one call and hides the truncation flag from SB3.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -45,6 +50,13 @@ class QuadVecEnv(VecEnv):
         self._returns = np.zeros(n_envs)
         self._lengths = np.zeros(n_envs, dtype=np.int64)
         self._start_time = time.time()
+        self._value_fn: Callable[[np.ndarray], np.ndarray] | None = None
+        self._gamma = 1.0
+
+    def set_bootstrap(self, value_fn: Callable[[np.ndarray], np.ndarray], gamma: float) -> None:
+        """Bootstrap truncated episodes here, batched: ``value_fn`` maps (k, dim) observations
+        to (k,) values in the learner's (scaled) reward units."""
+        self._value_fn, self._gamma = value_fn, gamma
 
     def set_domain(self, domain: InitDomain) -> None:
         """Draw the following episodes from another domain (a curriculum's next stage)."""
@@ -70,13 +82,19 @@ class QuadVecEnv(VecEnv):
         obs = result.obs
         infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
         ended = np.flatnonzero(done)
+        reward = (result.reward * self.task.settings.reward_scale).astype(np.float32)
+        bootstrap_here = self._value_fn is not None
+        if bootstrap_here and result.truncated.any():
+            cut = np.flatnonzero(result.truncated)
+            reward[cut] += self._gamma * np.asarray(self._value_fn(obs[cut]), dtype=np.float32).reshape(-1)
         if ended.size:
             elapsed = round(time.time() - self._start_time, 6)
             fresh = self.task.reset(ended)
             for i in ended:
                 infos[i] = {
                     "terminal_observation": obs[i].copy(),
-                    "TimeLimit.truncated": bool(result.truncated[i]),
+                    "TimeLimit.truncated": bool(result.truncated[i]) and not bootstrap_here,
+                    "truncated": bool(result.truncated[i]),
                     "out_of_bounds": bool(result.terms.away[i]),
                     "episode": {"r": float(self._returns[i]), "l": int(self._lengths[i]), "t": elapsed},
                 }
@@ -84,7 +102,6 @@ class QuadVecEnv(VecEnv):
             obs[ended] = fresh
             self._returns[ended] = 0.0
             self._lengths[ended] = 0
-        reward = (result.reward * self.task.settings.reward_scale).astype(np.float32)
         return obs, reward, done, infos
 
     def close(self) -> None:

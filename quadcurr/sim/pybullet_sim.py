@@ -7,8 +7,12 @@ before every physics step (PyBullet clears external forces after each ``stepSimu
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
+import os
+import sys
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -57,6 +61,20 @@ def write_urdf(vehicle: Vehicle) -> Path:
     return path
 
 
+@contextlib.contextmanager
+def _stdout_silenced() -> Iterator[None]:
+    """PyBullet's C code prints ``argv[0]=`` to stdout on connect; keep stdout for our JSON."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as devnull:
+            os.dup2(devnull.fileno(), 1)
+            yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
 class PyBulletSimulator:
     """N Crazyflies, one PyBullet physics server each (so they cannot collide)."""
 
@@ -68,7 +86,8 @@ class PyBulletSimulator:
         self._clients: list[BulletClient] = []
         self._bodies: list[int] = []
         for _ in range(n):
-            client = BulletClient(connection_mode=p.DIRECT)
+            with _stdout_silenced():
+                client = BulletClient(connection_mode=p.DIRECT)
             client.setGravity(0.0, 0.0, -vehicle.gravity)
             client.setTimeStep(1.0 / settings.physics_hz)
             if settings.ground:

@@ -5,10 +5,13 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecEnv
 from torch import nn
 
+from quadcurr.envs.vec_env import QuadVecEnv
 from quadcurr.training.policy import BoundedMeanPolicy
 from quadcurr.training.settings import PPOSettings
 
@@ -38,7 +41,8 @@ def new_ppo(env: VecEnv, s: PPOSettings, seed: int) -> PPO:
         "log_std_init": s.log_std_init,
     }
     policy = BoundedMeanPolicy if s.bounded_mean else "MlpPolicy"
-    return PPO(policy, env, policy_kwargs=policy_kwargs, seed=seed, device="cpu", verbose=0, **_hyperparameters(s))
+    model = PPO(policy, env, policy_kwargs=policy_kwargs, seed=seed, device="cpu", verbose=0, **_hyperparameters(s))
+    return _bootstrap_in_env(model)
 
 
 def load_ppo(path: Path, env: VecEnv, s: PPOSettings, seed: int) -> PPO:
@@ -46,4 +50,18 @@ def load_ppo(path: Path, env: VecEnv, s: PPOSettings, seed: int) -> PPO:
     with this stage's PPO hyperparameters."""
     model = PPO.load(path, env=env, device="cpu", custom_objects=_hyperparameters(s))
     model.set_random_seed(seed)
+    return _bootstrap_in_env(model)
+
+
+def _bootstrap_in_env(model: PPO) -> PPO:
+    """Let a :class:`QuadVecEnv` bootstrap truncated episodes with the critic, batched."""
+    env = model.get_env()
+    if isinstance(env, QuadVecEnv):
+
+        def values(obs: np.ndarray) -> np.ndarray:
+            with torch.no_grad():
+                tensor = torch.as_tensor(obs, device=model.device)
+                return model.policy.predict_values(tensor).cpu().numpy().reshape(-1)
+
+        env.set_bootstrap(values, model.gamma)
     return model
