@@ -7,7 +7,9 @@ seconds, and a bad config must fail before that.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import contextlib
+import fcntl
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +30,23 @@ def flatten(values: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     return flat
 
 
+@contextlib.contextmanager
+def _store_creation_lock(uri: str) -> Iterator[None]:
+    """Parallel sweep jobs would race to create a new SQLite store's tables and its
+    experiment; a file lock beside the database lets one job at a time do it."""
+    if not uri.startswith("sqlite:///"):
+        yield
+        return
+    lock_path = Path(uri.removeprefix("sqlite:///") + ".lock")
+    lock_path.parent.mkdir(parents=True, exist_ok=True)
+    with open(lock_path, "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
+
+
 class Tracker:
     """Logs to MLflow, or nowhere when tracking is disabled."""
 
@@ -45,13 +64,15 @@ class Tracker:
 
             uri = self.settings.tracking_uri or DEFAULT_TRACKING_URI
             mlflow.set_tracking_uri(uri)
-            self._client = MlflowClient(tracking_uri=uri)
-            experiment = self._client.get_experiment_by_name(self.settings.experiment)
-            self._experiment_id = (
-                experiment.experiment_id
-                if experiment is not None
-                else self._client.create_experiment(self.settings.experiment)
-            )
+            with _store_creation_lock(uri):
+                client = MlflowClient(tracking_uri=uri)
+                experiment = client.get_experiment_by_name(self.settings.experiment)
+                self._experiment_id = (
+                    experiment.experiment_id
+                    if experiment is not None
+                    else client.create_experiment(self.settings.experiment)
+                )
+            self._client = client
         return self._client
 
     def start(self, name: str, tags: Mapping[str, str], parent: str | None = None) -> str | None:

@@ -1,0 +1,47 @@
+"""Sweeps through Hydra's launchers: each job its own MLflow parent run, tagged with the sweep."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from mlflow.tracking import MlflowClient
+
+
+def sweep(tmp_path: Path, launcher: str) -> list:
+    result = subprocess.run(
+        [
+            sys.executable, "-m", "quadcurr.cli", "train", "-m", "curriculum=one_stage,skip_omega2",
+            "budget=smoke", "progress=false", f"hydra/launcher={launcher}",
+            f"mlflow.tracking_uri=sqlite:///{tmp_path}/mlflow.db", f"hydra.sweep.dir={tmp_path}/sweep",
+        ],
+        cwd=tmp_path, capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr[-3000:]
+    client = MlflowClient(f"sqlite:///{tmp_path}/mlflow.db")
+    runs = client.search_runs([client.get_experiment_by_name("quadcurr").experiment_id])
+    return [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
+
+
+def test_joblib_sweep_runs_jobs_in_parallel_processes(tmp_path: Path) -> None:
+    parents = sweep(tmp_path, "joblib")
+    assert sorted(r.data.tags["curriculum"] for r in parents) == ["one_stage", "skip_omega2"]
+    assert {r.data.tags["sweep"] for r in parents} == {"sweep"}
+    assert all((tmp_path / "sweep" / f"{r.data.tags['sweep_job']}_{r.data.tags['curriculum']}_seed0"
+                / "summary.json").exists() for r in parents)  # fmt: skip
+
+
+@pytest.mark.slow
+def test_submitit_local_sweep(tmp_path: Path) -> None:
+    parents = sweep(tmp_path, "submitit_local")
+    assert sorted(r.data.tags["curriculum"] for r in parents) == ["one_stage", "skip_omega2"]
+
+
+def test_slurm_launcher_config_composes(composer) -> None:
+    from hydra import compose
+
+    cfg = compose("train", overrides=["hydra/launcher=slurm"], return_hydra_config=True)
+    assert cfg.hydra.launcher._target_.endswith("SlurmLauncher")
+    assert cfg.hydra.launcher.cpus_per_task == 2
