@@ -62,3 +62,28 @@ def test_sigkill_then_resume_finishes_without_repeating_work(tmp_path: Path) -> 
     assert child.info.status == "FINISHED"
     steps = [m.step for m in client.get_metric_history(child.info.run_id, "stage_timesteps")]
     assert steps == sorted(steps), "resumed metrics continue the step axis, not restart it"
+
+
+def test_ctrl_c_saves_a_checkpoint_and_says_how_to_resume(tmp_path: Path) -> None:
+    run_dir = tmp_path / "run"
+    uri = f"sqlite:///{tmp_path}/mlflow.db"
+    proc = quadcurr(
+        "train", "curriculum=one_stage", "budget=smoke", "budget.stop.max_timesteps=2000000",
+        "budget.checkpoint_every=100000", "progress=false", f"mlflow.tracking_uri={uri}",
+        f"hydra.run.dir={run_dir}", cwd=tmp_path,
+    )  # fmt: skip
+    checkpoint = run_dir / "1_omega3" / "checkpoint.zip"
+    deadline = time.time() + 240
+    while not checkpoint.exists() and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.05)
+    assert checkpoint.exists()
+    periodic = checkpoint.stat().st_mtime_ns
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    output = proc.communicate(timeout=120)[0]
+    assert proc.returncode == 130, output
+    assert f"quadcurr train resume={run_dir}" in output
+    assert checkpoint.stat().st_mtime_ns > periodic, "the interrupt saves a fresh checkpoint"
+    client = MlflowClient(uri)
+    runs = client.search_runs([client.get_experiment_by_name("quadcurr").experiment_id])
+    assert {r.info.status for r in runs} == {"KILLED"}

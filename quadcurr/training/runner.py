@@ -80,6 +80,18 @@ class CurriculumRunner:
             state = self._start()
         else:
             self.tracker.reopen(state.parent_run_id)
+        try:
+            return self._run_stages(state)
+        except KeyboardInterrupt:
+            for record in state.stages:
+                if record.stop_reason is None:
+                    self.tracker.finish(record.run_id, "KILLED")
+            self.tracker.finish(state.parent_run_id, "KILLED")
+            print(f"\ninterrupted; continue with  quadcurr train resume={self.run_dir}", file=sys.stderr)
+            raise SystemExit(130) from None
+
+    # stages -----------------------------------------------------------------------------
+    def _run_stages(self, state: RunState) -> dict[str, Any]:
         previous: Path | None = None
         for index, stage in enumerate(self.plan.stages):
             record = state.stages[index] if index < len(state.stages) else None
@@ -96,6 +108,7 @@ class CurriculumRunner:
                 )  # fmt: skip
                 self.tracker.params(record.run_id, {"stage": dataclasses.asdict(stage)})
                 state.stages.append(record)
+                state.save(self.run_dir)
                 resume_from = previous
             else:
                 self.tracker.reopen(record.run_id)
@@ -104,7 +117,6 @@ class CurriculumRunner:
             previous = stage_dir / FINAL
         return self._finish(state, previous)
 
-    # stages -----------------------------------------------------------------------------
     def _start(self) -> RunState:
         self.run_dir.mkdir(parents=True, exist_ok=True)
         write_atomic(self.run_dir / CONFIG_FILE, OmegaConf.to_yaml(self.cfg, resolve=True))
@@ -119,11 +131,8 @@ class CurriculumRunner:
         self, index: int, stage: Stage, record: StageProgress, state: RunState, stage_dir: Path,
         resume_from: Path | None, fresh: bool,
     ) -> None:  # fmt: skip
-        env = QuadVecEnv(
-            stage.ppo.n_envs, self.plan.vehicle, self.plan.sim, stage.task, stage.domain,
-            seed=self.plan.run.seed * 1000 + index,
-        )  # fmt: skip
-        seed = self.plan.run.seed * 1000 + index
+        seed = self.plan.run.seed * 1000 + index  # a distinct, reproducible stream per stage
+        env = QuadVecEnv(stage.ppo.n_envs, self.plan.vehicle, self.plan.sim, stage.task, stage.domain, seed)
         model = new_ppo(env, stage.ppo, seed) if resume_from is None else load_ppo(resume_from, env, stage.ppo, seed)
         if fresh:
             record.start_timesteps = model.num_timesteps
@@ -141,11 +150,7 @@ class CurriculumRunner:
             model.learn(total_timesteps=remaining, callback=monitor, reset_num_timesteps=False)
         except KeyboardInterrupt:
             save_checkpoint()
-            for run_id in (record.run_id, state.parent_run_id):
-                self.tracker.finish(run_id, "KILLED")
-            print(f"\ninterrupted: checkpoint saved; continue with  quadcurr train resume={self.run_dir}",
-                  file=sys.stderr)  # fmt: skip
-            raise SystemExit(130) from None
+            raise
         record.timesteps = model.num_timesteps - record.start_timesteps
         record.stop_reason = record.stop_reason or "max_timesteps"
         save_model_atomic(model, stage_dir / FINAL)
@@ -198,6 +203,7 @@ def train(cfg: DictConfig, run_dir: Path, tags: dict[str, str] | None = None) ->
             from quadcurr.errors import ConfigError
 
             raise ConfigError("resume", f"{run_dir} is not a quadcurr train run (no {PROGRESS_FILE})")
+        print(f"resuming {run_dir} with the config it was started with", file=sys.stderr)
         saved = OmegaConf.load(run_dir / CONFIG_FILE)
         assert isinstance(saved, DictConfig)
         plan = load_plan(saved)
