@@ -22,6 +22,13 @@ def quadcurr(*args: str, cwd: Path) -> subprocess.Popen:
     )  # fmt: skip
 
 
+def wait_for(path: Path, proc: subprocess.Popen, seconds: float = 240) -> None:
+    """Poll until ``path`` exists (or the process ends, or time runs out)."""
+    deadline = time.time() + seconds
+    while not path.exists() and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.05)
+
+
 def test_sigkill_then_resume_finishes_without_repeating_work(tmp_path: Path) -> None:
     run_dir = tmp_path / "run"
     uri = f"sqlite:///{tmp_path}/mlflow.db"
@@ -31,9 +38,7 @@ def test_sigkill_then_resume_finishes_without_repeating_work(tmp_path: Path) -> 
         f"hydra.run.dir={run_dir}", cwd=tmp_path,
     )  # fmt: skip
     checkpoint = run_dir / "2_omega3" / "checkpoint.zip"
-    deadline = time.time() + 240
-    while not checkpoint.exists() and first.poll() is None and time.time() < deadline:
-        time.sleep(0.05)
+    wait_for(checkpoint, first)
     assert checkpoint.exists(), first.communicate()[0]
     os.kill(first.pid, signal.SIGKILL)
     first.wait()
@@ -73,9 +78,7 @@ def test_ctrl_c_saves_a_checkpoint_and_says_how_to_resume(tmp_path: Path) -> Non
         f"hydra.run.dir={run_dir}", cwd=tmp_path,
     )  # fmt: skip
     checkpoint = run_dir / "1_omega3" / "checkpoint.zip"
-    deadline = time.time() + 240
-    while not checkpoint.exists() and proc.poll() is None and time.time() < deadline:
-        time.sleep(0.05)
+    wait_for(checkpoint, proc)
     assert checkpoint.exists()
     periodic = checkpoint.stat().st_mtime_ns
     time.sleep(0.5)
