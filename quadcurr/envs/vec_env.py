@@ -58,10 +58,6 @@ class QuadVecEnv(VecEnv):
         to (k,) values in the learner's (scaled) reward units."""
         self._value_fn, self._gamma = value_fn, gamma
 
-    def set_domain(self, domain: InitDomain) -> None:
-        """Draw the following episodes from another domain (a curriculum's next stage)."""
-        self.task.domain = domain
-
     def reset(self) -> np.ndarray:
         if self._seeds[0] is not None:
             self.task.rng = np.random.default_rng(self._seeds[0])

@@ -157,7 +157,8 @@ class CurriculumRunner:
         (stage_dir / CHECKPOINT).unlink(missing_ok=True)
         state.save(self.run_dir)
         self.tracker.metrics(
-            record.run_id, {"final_ecr": record.final_ecr or float("nan"), "wall_clock_s": record.wall_clock_s},
+            record.run_id, {"final_ecr": float("nan") if record.final_ecr is None else record.final_ecr,
+             "wall_clock_s": record.wall_clock_s},
             model.num_timesteps,
         )  # fmt: skip
         self.tracker.tag(record.run_id, "stop_reason", record.stop_reason)

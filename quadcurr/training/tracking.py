@@ -96,10 +96,8 @@ class Tracker:
         from mlflow.entities import Param
 
         flat = [Param(k, str(v)[:6000]) for k, v in flatten(values).items()]
-        existing = self.client.get_run(run_id).data.params
-        fresh = [p for p in flat if p.key not in existing]
-        for start in range(0, len(fresh), 100):
-            self.client.log_batch(run_id, params=fresh[start : start + 100])
+        for start in range(0, len(flat), 100):
+            self.client.log_batch(run_id, params=flat[start : start + 100])
 
     def metrics(self, run_id: str | None, values: Mapping[str, float], step: int) -> None:
         if run_id is None:
