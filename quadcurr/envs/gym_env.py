@@ -81,6 +81,4 @@ class QuadStabilizationEnv(gym.Env):
         )
 
     def close(self) -> None:
-        close = getattr(self.task.sim, "close", None)
-        if close is not None:
-            close()
+        self.task.sim.close()

@@ -101,7 +101,7 @@ class QuadVecEnv(VecEnv):
         return obs, reward, done, infos
 
     def close(self) -> None:
-        pass
+        self.task.sim.close()
 
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
         return [getattr(self, attr_name)] * len(self._indices(indices))

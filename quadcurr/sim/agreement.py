@@ -46,9 +46,7 @@ def replay(vehicle: Vehicle, settings: SimSettings, start: np.ndarray, rpm: np.n
     for command in rpm:
         sim.step(command[None])
         out.append(sim.states()[0])
-    close = getattr(sim, "close", None)
-    if close is not None:
-        close()
+    sim.close()
     return np.array(out)
 
 

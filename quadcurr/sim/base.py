@@ -62,6 +62,9 @@ class Simulator(Protocol):
     def states(self) -> np.ndarray:
         """(N, 12) current states."""
 
+    def close(self) -> None:
+        """Release what the backend holds (PyBullet servers)."""
+
 
 def check_states(states: np.ndarray, n: int) -> np.ndarray:
     states = np.asarray(states, dtype=np.float64)

@@ -169,3 +169,6 @@ class VectorSimulator:
     def states(self) -> np.ndarray:
         _states_kernel(self._pos, self._quat, self._vel, self._omega, self._out)
         return self._out.copy()
+
+    def close(self) -> None:
+        """Nothing to release: the drones are plain arrays."""

@@ -25,7 +25,3 @@ def actions_to_rpm(actions: np.ndarray, vehicle: Vehicle, settings: ActionSettin
     a = np.clip(np.asarray(actions, dtype=np.float64), -1.0, 1.0)
     return np.clip(vehicle.hover_rpm * (1.0 + settings.scale * a), 0.0, vehicle.max_rpm)
 
-
-def rpm_to_actions(rpm: np.ndarray, vehicle: Vehicle, settings: ActionSettings) -> np.ndarray:
-    """The actions that command ``rpm`` (inverse of :func:`actions_to_rpm` inside the range)."""
-    return (np.asarray(rpm, dtype=np.float64) / vehicle.hover_rpm - 1.0) / settings.scale
