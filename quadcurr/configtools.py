@@ -68,6 +68,11 @@ def _coerce(hint: Any, value: Any, key: str) -> Any:
         if len(value) != len(args):
             raise ConfigError(key, f"expected {len(args)} values, got {len(value)}")
         return tuple(_coerce(a, v, f"{key}[{i}]") for i, (a, v) in enumerate(zip(args, value)))
+    if origin is dict:
+        if not isinstance(value, Mapping):
+            raise ConfigError(key, f"expected a mapping, got {value!r}")
+        item = typing.get_args(hint)[1]
+        return {str(k): _coerce(item, v, f"{key}.{k}") for k, v in value.items()}
     if origin is typing.Literal:
         allowed = typing.get_args(hint)
         if value not in allowed:

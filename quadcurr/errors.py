@@ -7,3 +7,11 @@ class ConfigError(ValueError):
     def __init__(self, key: str, message: str) -> None:
         self.key = key
         super().__init__(f"invalid config '{key}': {message}")
+
+
+class ControllerInputError(ValueError):
+    """A state or target handed to a controller is malformed (wrong shape, NaN, inf)."""
+
+
+class PolicyLoadError(ValueError):
+    """A policy file or run directory is missing, incomplete or corrupt."""

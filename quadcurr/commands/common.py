@@ -6,15 +6,15 @@ import sys
 from collections.abc import Callable
 from typing import Any
 
-from quadcurr.errors import ConfigError
+from quadcurr.errors import ConfigError, ControllerInputError, PolicyLoadError
 
 CONFIG_PATH = "pkg://quadcurr.conf"
 
 
 def run_reporting_errors(command: Callable[[Any], Any], cfg: Any) -> Any:
-    """Run ``command(cfg)``; a bad config becomes one line on stderr and exit status 2."""
+    """Run ``command(cfg)``; a bad config or policy becomes one line on stderr, exit status 2."""
     try:
         return command(cfg)
-    except ConfigError as exc:
+    except (ConfigError, PolicyLoadError, ControllerInputError) as exc:
         print(f"quadcurr: {exc}", file=sys.stderr)
         raise SystemExit(2) from None

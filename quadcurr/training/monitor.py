@@ -6,14 +6,16 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
+from quadcurr.controllers.learned import LearnedPolicy
+from quadcurr.controllers.loading import header_for, policy_from_state_dict
 from quadcurr.evaluation.metrics import trial_metrics
 from quadcurr.evaluation.rollout import fly
 from quadcurr.sim import make_simulator
-from quadcurr.task.core import StabilizationTask
 from quadcurr.training.curriculum import Stage, TrainPlan
 
 EVAL_SEED = 12345
@@ -47,20 +49,27 @@ def plateau_reached(history: list[tuple[int, float]], window: int, tolerance: fl
     return spread <= tolerance * abs(float(np.mean(recent)))
 
 
-def spec_success_rate(plan: TrainPlan, stage: Stage, act: Callable[[np.ndarray], np.ndarray]) -> dict[str, float]:
+def spec_success_rate(plan: TrainPlan, stage: Stage, policy: LearnedPolicy) -> dict[str, float]:
     """Deterministic flights from the stage's domain, scored by the specification."""
     rule = stage.stop.spec
     assert rule is not None
     sim = make_simulator(plan.vehicle, plan.sim, rule.trials)
-    task = StabilizationTask(sim, plan.vehicle, stage.task, stage.domain, seed=EVAL_SEED)
     starts = stage.domain.sample(np.random.default_rng(EVAL_SEED), rule.trials)
-    flights = fly(task, act, starts, rule.seconds)
+    targets = np.tile(np.asarray(stage.task.target.as_array()), (rule.trials, 1))
+    flights = fly(sim, policy, starts, targets, int(round(rule.seconds / plan.sim.dt)))
+    sim.close()
     results = trial_metrics(flights.t, flights.states, flights.targets)
     return {
         "eval/success_rate": float(results["success"].mean()),
         "eval/pos_error_m_median": float(np.median(results["pos_error_m"])),
         "eval/yaw_error_deg_median": float(np.median(results["yaw_error_deg"])),
     }
+
+
+def current_policy(model: Any, plan: TrainPlan, stage: Stage) -> LearnedPolicy:
+    """The learner's deterministic policy right now, as the controller users deploy."""
+    header = header_for(stage.task, plan.vehicle, stage.ppo.activation, stage.ppo.bounded_mean)
+    return policy_from_state_dict(model.policy.state_dict(), header)
 
 
 class StageMonitor(BaseCallback):
@@ -145,7 +154,7 @@ class StageMonitor(BaseCallback):
             self._finish("ecr_plateau")
         if stop.spec is not None and record.timesteps - record.last_eval_at >= stop.spec.every:
             record.last_eval_at = record.timesteps
-            result = spec_success_rate(self.plan, self.stage, self._act)
+            result = spec_success_rate(self.plan, self.stage, current_policy(self.model, self.plan, self.stage))
             metrics |= result
             if result["eval/success_rate"] >= stop.spec.success_rate:
                 self._finish("spec_reached")
@@ -153,6 +162,3 @@ class StageMonitor(BaseCallback):
     def _finish(self, reason: str) -> None:
         if not self._stop:
             self._stop, self.record.stop_reason = True, reason
-
-    def _act(self, obs: np.ndarray) -> np.ndarray:
-        return self.model.predict(obs, deterministic=True)[0]

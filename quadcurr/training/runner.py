@@ -19,9 +19,10 @@ from typing import Any
 import torch
 from omegaconf import DictConfig, OmegaConf
 
+from quadcurr.controllers.loading import POLICY_FILE
 from quadcurr.envs.vec_env import QuadVecEnv
 from quadcurr.training.curriculum import Stage, TrainPlan, load_plan
-from quadcurr.training.monitor import StageMonitor, StageProgress
+from quadcurr.training.monitor import StageMonitor, StageProgress, current_policy
 from quadcurr.training.ppo import load_ppo, new_ppo
 from quadcurr.training.tracking import Tracker
 
@@ -154,6 +155,7 @@ class CurriculumRunner:
         record.timesteps = model.num_timesteps - record.start_timesteps
         record.stop_reason = record.stop_reason or "max_timesteps"
         save_model_atomic(model, stage_dir / FINAL)
+        current_policy(model, self.plan, stage).save(stage_dir / POLICY_FILE)
         (stage_dir / CHECKPOINT).unlink(missing_ok=True)
         state.save(self.run_dir)
         self.tracker.metrics(
@@ -163,6 +165,7 @@ class CurriculumRunner:
         )  # fmt: skip
         self.tracker.tag(record.run_id, "stop_reason", record.stop_reason)
         self.tracker.artifact(record.run_id, stage_dir / FINAL, "checkpoint")
+        self.tracker.artifact(record.run_id, stage_dir / POLICY_FILE, "checkpoint")
         self.tracker.finish(record.run_id)
 
     def _finish(self, state: RunState, policy: Path | None) -> dict[str, Any]:

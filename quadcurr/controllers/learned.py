@@ -1,0 +1,135 @@
+"""A trained PPO actor as a plain NumPy controller: raw SI state and target pose in, RPMs out.
+
+The deterministic policy is the actor MLP's mean (tanh-squashed when trained with a bounded
+mean), clipped to [−1, 1] and mapped to RPM exactly as in training. It is stored as a small
+``.npz`` (weights + a JSON header with the observation and action settings), so deploying it
+needs neither Stable-Baselines3, gymnasium nor a simulator. The evaluator flies this very
+object, so what is evaluated is what users deploy.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from quadcurr.configtools import build
+from quadcurr.controllers.inputs import as_batch, batch_targets
+from quadcurr.errors import PolicyLoadError
+from quadcurr.task.actions import ActionSettings
+from quadcurr.task.observation import ObservationSettings, observe
+
+FORMAT_VERSION = 1
+ACTIVATIONS = {"tanh": np.tanh, "relu": lambda x: np.maximum(x, 0.0)}
+
+
+@dataclass(frozen=True)
+class PolicyHeader:
+    """Everything besides the weights that turns actor outputs into RPMs."""
+
+    observation: ObservationSettings
+    action: ActionSettings
+    activation: str
+    bounded_mean: bool
+    hover_rpm: float
+    max_rpm: float
+    default_target: tuple[float, float, float, float]  # the training target (x, y, z, yaw rad)
+
+
+class LearnedPolicy:
+    """``policy(states, target)``: (12,) or (N, 12) raw states → (4,) or (N, 4) RPMs."""
+
+    name = "ppo"
+
+    def __init__(self, weights: Sequence[np.ndarray], biases: Sequence[np.ndarray], header: PolicyHeader) -> None:
+        if len(weights) != len(biases) or not weights:
+            raise PolicyLoadError("a policy needs as many bias vectors as weight matrices, at least one")
+        expected = header.observation.dim
+        for w, b in zip(weights, biases):
+            if w.ndim != 2 or w.shape[1] != expected or b.shape != (w.shape[0],):
+                raise PolicyLoadError(f"layer shapes do not chain: {[x.shape for x in weights]}")
+            expected = w.shape[0]
+        if expected != 4:
+            raise PolicyLoadError(f"the actor must output 4 motor commands, it outputs {expected}")
+        self.weights = [np.asarray(w, dtype=np.float64) for w in weights]
+        self.biases = [np.asarray(b, dtype=np.float64) for b in biases]
+        self.header = header
+        self._activation = ACTIVATIONS[header.activation]
+
+    def reset(self, n: int) -> None:
+        """Stateless: nothing to forget."""
+
+    def actions(self, obs: np.ndarray) -> np.ndarray:
+        """Deterministic actions in [−1, 1] for (N, obs_dim) observations."""
+        h = np.asarray(obs, dtype=np.float64)
+        for w, b in zip(self.weights[:-1], self.biases[:-1]):
+            h = self._activation(h @ w.T + b)
+        out = h @ self.weights[-1].T + self.biases[-1]
+        if self.header.bounded_mean:
+            out = np.tanh(out)
+        return np.clip(out, -1.0, 1.0)
+
+    def __call__(self, states: np.ndarray | Sequence[float], target: np.ndarray | Sequence[float] | None = None) -> np.ndarray:
+        batch, single = as_batch(states, 12, "state")
+        targets = batch_targets(self.header.default_target if target is None else target, len(batch))
+        obs = observe(batch, targets, self.header.observation)
+        a = self.actions(obs)
+        scale = self.header.action.scale
+        rpm = np.clip(self.header.hover_rpm * (1.0 + scale * a), 0.0, self.header.max_rpm)
+        return rpm[0] if single else rpm
+
+    def save(self, path: Path) -> None:
+        arrays = {f"w{i}": w for i, w in enumerate(self.weights)} | {f"b{i}": b for i, b in enumerate(self.biases)}
+        header = {"format": FORMAT_VERSION, "layers": len(self.weights)} | asdict(self.header)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + ".tmp.npz")
+        np.savez(tmp, header=np.array(json.dumps(header)), **arrays)
+        tmp.replace(path)
+
+    @classmethod
+    def load(cls, path: Path) -> LearnedPolicy:
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                header = json.loads(str(data["header"]))
+                layers = int(header.pop("layers"))
+                weights = [data[f"w{i}"] for i in range(layers)]
+                biases = [data[f"b{i}"] for i in range(layers)]
+        except (OSError, ValueError, KeyError) as exc:
+            raise PolicyLoadError(f"{path} is not a quadcurr policy file ({exc})") from None
+        if header.pop("format", None) != FORMAT_VERSION:
+            raise PolicyLoadError(f"{path} has an unknown policy format")
+        return cls(weights, biases, _header_from(header, str(path)))
+
+
+def _header_from(values: dict[str, Any], source: str) -> PolicyHeader:
+    values = dict(values)
+    values["observation"] = build(ObservationSettings, values["observation"], f"{source}:observation")
+    values["action"] = build(ActionSettings, values["action"], f"{source}:action")
+    values["default_target"] = tuple(values["default_target"])
+    return PolicyHeader(**values)
+
+
+def actor_layers(state_dict: dict[str, Any]) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """The actor's linear layers, input first, from an SB3 ``ActorCriticPolicy`` state dict."""
+
+    def linear(prefix: str) -> list[tuple[int, str]]:
+        found = sorted(
+            (int(key[len(prefix) :].split(".")[0]), key[: -len(".weight")])
+            for key in state_dict
+            if key.startswith(prefix) and key.endswith(".weight") and key[len(prefix) :].split(".")[0].isdigit()
+        )
+        return found
+
+    names = [name for _, name in linear("mlp_extractor.policy_net.")]
+    head = "action_net" if "action_net.weight" in state_dict else "action_net.0"
+    names.append(head)
+    try:
+        weights = [state_dict[f"{n}.weight"].detach().cpu().numpy().astype(np.float64) for n in names]
+        biases = [state_dict[f"{n}.bias"].detach().cpu().numpy().astype(np.float64) for n in names]
+    except KeyError as exc:
+        raise PolicyLoadError(f"not an actor-critic policy: missing {exc}") from None
+    return weights, biases

@@ -1,0 +1,113 @@
+"""A classical baseline: cascaded position → attitude PID with an X-configuration mixer.
+
+Outer loop (world frame): a desired acceleration from PID on the position error and D on the
+velocity, plus gravity, with its horizontal part limited to ``max_tilt_deg``. Its direction
+is the desired body z axis; its projection on the current body z the collective thrust.
+Inner loop (body frame): PD on the tilt error (the rotation taking body z to the desired z)
+and on the wrapped yaw error, scaled by the inertia into torques. The mixer inverts the
+Crazyflie's thrust/torque map (SPEC §1 motor order and spin) to per-motor thrusts, then RPMs.
+The control law is the textbook one (as in gym-pybullet-drones' DSLPIDControl); the code is ours.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from quadcurr.configtools import check
+from quadcurr.controllers.inputs import as_batch, batch_targets
+from quadcurr.sim.rotations import euler_to_matrix, wrap_angle
+from quadcurr.vehicle import Vehicle
+
+GRAVITY = 9.8
+
+
+@dataclass(frozen=True)
+class PIDGains:
+    position_p: tuple[float, float, float] = (4.0, 4.0, 6.0)  # 1/s², per world axis
+    position_i: tuple[float, float, float] = (0.2, 0.2, 1.0)  # 1/s³
+    position_d: tuple[float, float, float] = (3.5, 3.5, 4.5)  # 1/s
+    integral_limit: float = 0.05  # m·s, per axis
+    integral_zone: float = 0.1  # m: integrate only this close to the target (no wind-up on the way)
+    max_tilt_deg: float = 12.0  # the commanded tilt stays below the spec's 15°
+    tilt_p: float = 100.0  # 1/s²
+    tilt_d: float = 18.0  # 1/s
+    yaw_p: float = 16.0  # 1/s²
+    yaw_d: float = 8.0  # 1/s
+    max_yaw_error_deg: float = 45.0  # the yaw error the loop acts on is saturated here
+    # None: motors use 0 … max RPM; a fraction b limits them to hover·(1 ± b), e.g. 0.05 for
+    # the learned policy's ±5 % band, for a comparison with equal authority.
+    rpm_band: float | None = None
+
+    def __post_init__(self) -> None:
+        check(0 < self.max_tilt_deg < 60, "max_tilt_deg", f"must lie in (0, 60), got {self.max_tilt_deg}")
+        check(self.integral_limit >= 0, "integral_limit", f"must be non-negative, got {self.integral_limit}")
+        check(self.integral_zone >= 0, "integral_zone", f"must be non-negative, got {self.integral_zone}")
+        check(self.max_yaw_error_deg > 0, "max_yaw_error_deg", f"must be positive, got {self.max_yaw_error_deg}")
+        check(self.rpm_band is None or 0 < self.rpm_band <= 1, "rpm_band", f"must lie in (0, 1] or be null, got {self.rpm_band}")
+        for name in ("position_p", "position_i", "position_d"):
+            check(all(g >= 0 for g in getattr(self, name)), name, f"gains must be non-negative, got {getattr(self, name)}")
+
+
+def mixer_matrix(vehicle: Vehicle) -> np.ndarray:
+    """M with (thrust, τx, τy, τz) = M · (f0, f1, f2, f3) for per-motor thrusts f (N)."""
+    xy = vehicle.motor_xy  # body frame; thrust along body z, so τ = r × f ẑ = (y f, −x f, 0)
+    return np.stack([np.ones(4), xy[:, 1], -xy[:, 0], vehicle.km / vehicle.kf * vehicle.motor_spin])
+
+
+class PIDController:
+    name = "pid"
+
+    def __init__(self, vehicle: Vehicle, gains: PIDGains, dt: float) -> None:
+        self.vehicle, self.gains, self.dt = vehicle, gains, dt
+        self._unmix = np.linalg.inv(mixer_matrix(vehicle))
+        self._inertia = np.asarray(vehicle.inertia)  # principal axes = body axes
+        self._integral = np.zeros((0, 3))
+
+    def reset(self, n: int) -> None:
+        self._integral = np.zeros((n, 3))
+
+    def __call__(self, states: np.ndarray | Sequence[float], target: np.ndarray | Sequence[float]) -> np.ndarray:
+        batch, single = as_batch(states, 12, "state")
+        targets = batch_targets(target, len(batch))
+        if len(self._integral) != len(batch):
+            self.reset(len(batch))
+        rpm = self._rpm(batch, targets)
+        return rpm[0] if single else rpm
+
+    def _rpm(self, s: np.ndarray, targets: np.ndarray) -> np.ndarray:
+        g = self.gains
+        error = targets[:, :3] - s[:, 0:3]
+        near = np.linalg.norm(error, axis=1, keepdims=True) < g.integral_zone
+        self._integral = np.clip(self._integral + near * error * self.dt, -g.integral_limit, g.integral_limit)
+        accel = np.asarray(g.position_p) * error + np.asarray(g.position_i) * self._integral - np.asarray(g.position_d) * s[:, 6:9]
+        accel[:, 2] = np.maximum(accel[:, 2] + GRAVITY, 0.1 * GRAVITY)
+        horizontal = np.linalg.norm(accel[:, :2], axis=1, keepdims=True)
+        limit = accel[:, 2:3] * np.tan(np.radians(g.max_tilt_deg))
+        accel[:, :2] *= np.minimum(1.0, limit / np.maximum(horizontal, 1e-12))
+
+        rot = euler_to_matrix(s[:, 3:6])  # (N, 3, 3) body → world
+        body_z = rot[:, :, 2]
+        thrust = self.vehicle.mass * np.einsum("ni,ni->n", accel, body_z)
+        desired_z = accel / np.linalg.norm(accel, axis=1, keepdims=True)
+        tilt_error = np.einsum("nji,nj->ni", rot, np.cross(body_z, desired_z))  # body frame
+        omega_body = np.einsum("nji,nj->ni", rot, s[:, 9:12])
+        yaw_limit = np.radians(g.max_yaw_error_deg)
+        yaw_error = np.clip(wrap_angle(targets[:, 3] - s[:, 5]), -yaw_limit, yaw_limit)
+        angular_accel = np.stack(
+            [
+                g.tilt_p * tilt_error[:, 0] - g.tilt_d * omega_body[:, 0],
+                g.tilt_p * tilt_error[:, 1] - g.tilt_d * omega_body[:, 1],
+                g.yaw_p * yaw_error - g.yaw_d * omega_body[:, 2],
+            ],
+            axis=1,
+        )
+        torque = angular_accel * self._inertia
+        forces = np.concatenate([thrust[:, None], torque], axis=1) @ self._unmix.T
+        rpm = np.sqrt(np.maximum(forces, 0.0) / self.vehicle.kf)
+        if g.rpm_band is None:
+            return np.clip(rpm, 0.0, self.vehicle.max_rpm)
+        hover = self.vehicle.hover_rpm
+        return np.clip(rpm, hover * (1 - g.rpm_band), min(hover * (1 + g.rpm_band), self.vehicle.max_rpm))

@@ -1,0 +1,170 @@
+"""``quadcurr evaluate``: fly a scenario with a controller, score it, write files and plots,
+log them to MLflow.
+
+Outputs in the run directory: ``metrics.json`` (overall and per group), ``trials.csv`` (one
+row per scored segment: group, initial state, results), ``trajectories.npz`` (``t``,
+``states``, ``rpms``, ``targets``) and the scenario's plots. Every number in ``metrics.json``
+can be recomputed from ``trials.csv``, and every row of ``trials.csv`` from the trajectories.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from omegaconf import DictConfig
+
+from quadcurr.configtools import build, to_plain
+from quadcurr.controllers import Controller
+from quadcurr.controllers.learned import LearnedPolicy
+from quadcurr.controllers.loading import load_policy
+from quadcurr.controllers.pid import PIDController, PIDGains
+from quadcurr.errors import ConfigError
+from quadcurr.evaluation import plots
+from quadcurr.evaluation.flights import fly_plan
+from quadcurr.evaluation.rollout import Flights
+from quadcurr.evaluation.scenarios import SCENARIOS, Scenario
+from quadcurr.evaluation.scoring import score_segments, summarize, summarize_groups
+from quadcurr.sim.base import SimSettings
+from quadcurr.training.settings import TrackingSettings
+from quadcurr.training.tracking import Tracker
+from quadcurr.vehicle import Vehicle
+
+PLOTS = {
+    "robust": [("trajectories_3d.png", plots.trajectories_3d), ("states.png", plots.states_over_time), ("rpms.png", plots.rpms_over_time)],
+    "inspection": [("inspection_3d.png", plots.inspection_3d), ("states.png", plots.states_over_time), ("rpms.png", plots.rpms_over_time)],
+    "disturbance": [("recovery.png", plots.recovery), ("states.png", plots.states_over_time), ("rpms.png", plots.rpms_over_time)],
+}
+
+
+@dataclass(frozen=True)
+class EvaluationRequest:
+    """A validated ``quadcurr evaluate`` config."""
+
+    scenario: Scenario
+    controller: Controller
+    policy_source: str | None  # what ``policy=`` named, or None for the shipped policy / PID
+    vehicle: Vehicle
+    sim: SimSettings
+    seed: int
+    workers: int
+    progress: bool
+    tracking: TrackingSettings
+
+
+def load_request(cfg: DictConfig) -> EvaluationRequest:
+    """Validate everything — scenario, controller, policy file — before anything is flown."""
+    vehicle = build(Vehicle, cfg.get("vehicle"), "vehicle")
+    backend = cfg.get("backend")
+    if backend not in ("pybullet", "vector"):
+        raise ConfigError("backend", f"must be pybullet or vector, got {backend!r}")
+    sim = build(SimSettings, {**(to_plain(cfg.get("sim")) or {}), "backend": backend}, "sim")
+    scenario_cfg = to_plain(cfg.get("scenario")) or {}
+    name = scenario_cfg.get("name")
+    if name not in SCENARIOS:
+        raise ConfigError("scenario", f"unknown scenario {name!r}; choose one of {', '.join(SCENARIOS)}")
+    if cfg.get("trials") is not None:
+        scenario_cfg["trials"] = cfg.trials  # trials=N on the command line wins
+    scenario = build(SCENARIOS[name], scenario_cfg, "scenario")
+    check_positive(scenario.trials, "trials")
+    controller_cfg = to_plain(cfg.get("controller")) or {}
+    kind = controller_cfg.pop("name", None)
+    policy = cfg.get("policy")
+    if kind == "ppo":
+        if controller_cfg:
+            raise ConfigError(f"controller.{next(iter(controller_cfg))}", "the ppo controller takes no settings")
+        controller: Controller = load_policy(policy)
+    elif kind == "pid":
+        if policy is not None:
+            raise ConfigError("policy", "controller=pid flies no policy; drop policy= or use controller=ppo")
+        controller = PIDController(vehicle, build(PIDGains, controller_cfg, "controller"), sim.dt)
+    else:
+        raise ConfigError("controller", f"unknown controller {kind!r}; choose ppo or pid")
+    workers = check_positive(cfg.get("workers", 1), "workers")
+    seed = cfg.get("seed", 0)
+    if not isinstance(seed, int):
+        raise ConfigError("seed", f"must be an integer, got {seed!r}")
+    return EvaluationRequest(
+        scenario, controller, None if policy is None else str(policy), vehicle, sim, seed,
+        workers, bool(cfg.get("progress", True)), build(TrackingSettings, cfg.get("mlflow"), "mlflow"),
+    )  # fmt: skip
+
+
+def check_positive(value: Any, key: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ConfigError(key, f"must be a positive integer, got {value!r}")
+    return value
+
+
+def _fly(request: EvaluationRequest) -> tuple[Flights, Any]:
+    plan = request.scenario.plan(request.seed, request.sim.dt, request.vehicle.mass)
+    bar = None
+    if request.progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(plan.starts), desc=f"{request.scenario.name} ({request.sim.backend})", unit="flight")
+    try:
+        flights = fly_plan(plan, request.controller, request.vehicle, request.sim, request.workers, bar.update if bar else None)
+    finally:
+        if bar is not None:
+            bar.close()
+    return flights, score_segments(flights, plan.segments)
+
+
+def _training_run_id(policy_source: str | None) -> str | None:
+    """The MLflow parent run of the training that produced the policy, when there is one."""
+    if policy_source is None:
+        return None
+    path = Path(policy_source)
+    for folder in (path, path.parent, path.parent.parent):
+        summary = folder / "summary.json"
+        if summary.is_file():
+            return json.loads(summary.read_text()).get("mlflow_run_id")
+    return None
+
+
+def evaluate(request: EvaluationRequest, out_dir: Path) -> dict[str, Any]:
+    flights, rows = _fly(request)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    policy = request.policy_source
+    if policy is None and isinstance(request.controller, LearnedPolicy):
+        policy = "shipped"
+    metrics = {
+        "scenario": request.scenario.name,
+        "controller": request.controller.name,
+        "backend": request.sim.backend,
+        "policy": policy,
+        "seed": request.seed,
+        "overall": summarize(rows),
+        request.scenario.group_key: summarize_groups(rows),
+    }
+    (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2))
+    rows.to_csv(out_dir / "trials.csv", index=False)
+    np.savez_compressed(out_dir / "trajectories.npz", t=flights.t, states=flights.states, rpms=flights.rpms, targets=flights.targets)
+    figures = []
+    for name, draw in PLOTS[request.scenario.name]:
+        draw(flights, rows, out_dir / name)
+        figures.append(out_dir / name)
+    _log(request, metrics, out_dir, figures)
+    return metrics
+
+
+def _log(request: EvaluationRequest, metrics: dict[str, Any], out_dir: Path, figures: list[Path]) -> None:
+    tracker = Tracker(request.tracking)
+    tags = {"kind": "evaluation", "scenario": request.scenario.name, "controller": request.controller.name,
+            "backend": request.sim.backend, "policy": str(metrics["policy"])}  # fmt: skip
+    train_run = _training_run_id(request.policy_source)
+    if train_run:
+        tags["train_run_id"] = train_run
+    run = tracker.start(f"evaluate_{request.scenario.name}_{request.controller.name}", tags)
+    tracker.params(run, {"trials": request.scenario.trials, "seed": request.seed})
+    values = {f"overall/{k}": v for k, v in metrics["overall"].items() if v is not None}
+    for group, summary in metrics[request.scenario.group_key].items():
+        values |= {f"{group}/{k}": v for k, v in summary.items() if v is not None}
+    tracker.metrics(run, values, 0)
+    for path in [out_dir / "metrics.json", out_dir / "trials.csv", *figures]:
+        tracker.artifact(run, path)
+    tracker.finish(run)

@@ -1,0 +1,105 @@
+"""The deployable controllers: the exported policy equals SB3's, the PID flies, inputs checked."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from stable_baselines3 import PPO
+
+from quadcurr import load_policy
+from quadcurr.controllers.pid import PIDController, PIDGains, mixer_matrix
+from quadcurr.errors import ControllerInputError, PolicyLoadError
+from quadcurr.evaluation.metrics import trial_metrics
+from quadcurr.evaluation.rollout import fly
+from quadcurr.sim import SimSettings, make_simulator
+from quadcurr.task.domains import InitDomain, PositionRegion
+from quadcurr.task.observation import observe
+from quadcurr.training.runner import train
+
+REGION_A = InitDomain(PositionRegion("cylinder", (0.0, 0.0, 1.0), 1.5, 0.0, 1.5), (-15, 15), (-15, 15), (-180, 180), (-1, 1), (-1, 1))
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory) -> Path:
+    """A finished (tiny) training run: three stages, each with final.zip and policy.npz."""
+    from hydra import compose, initialize_config_module
+
+    tmp = tmp_path_factory.mktemp("smoke")
+    with initialize_config_module(config_module="quadcurr.conf", version_base="1.3"):
+        cfg = compose("train", ["budget=smoke", "progress=false", "mlflow.enabled=false"])
+    train(cfg, tmp / "run", {})
+    return tmp / "run"
+
+
+def test_exported_policy_acts_exactly_like_the_sb3_model(smoke_run: Path) -> None:
+    model = PPO.load(smoke_run / "3_omega3" / "final.zip", device="cpu")
+    rng = np.random.default_rng(0)
+    states = rng.uniform(-1, 1, (64, 12)) + np.array([0, 0, 1] + [0] * 9)
+    targets = np.column_stack([rng.uniform(-1, 1, (64, 3)), rng.uniform(-np.pi, np.pi, 64)])
+    for source in (smoke_run, smoke_run / "3_omega3", smoke_run / "3_omega3" / "final.zip", smoke_run / "3_omega3" / "policy.npz"):
+        policy = load_policy(source)
+        actions = model.predict(observe(states, targets, policy.header.observation), deterministic=True)[0]
+        expected = policy.header.hover_rpm * (1 + policy.header.action.scale * np.clip(actions, -1, 1))
+        np.testing.assert_allclose(policy(states, targets), expected, rtol=1e-6)
+    single = load_policy(smoke_run)(states[0], target=tuple(targets[0]))
+    assert single.shape == (4,)
+
+
+def test_policy_rejects_bad_states_and_files(smoke_run: Path, tmp_path: Path) -> None:
+    policy = load_policy(smoke_run)
+    with pytest.raises(ControllerInputError, match="NaN"):
+        policy([0.0, 0.0, np.nan] + [0.0] * 9)
+    with pytest.raises(ControllerInputError, match="shape"):
+        policy(np.zeros(11))
+    with pytest.raises(ControllerInputError, match="target"):
+        policy(np.zeros(12), target=(0.0, 0.0, 1.0))
+    with pytest.raises(PolicyLoadError, match="no policy at"):
+        load_policy(tmp_path / "missing.zip")
+    corrupt = tmp_path / "run" / "1_omega1" / "final.zip"
+    corrupt.parent.mkdir(parents=True)
+    corrupt.write_bytes(b"not a zip")
+    with pytest.raises(PolicyLoadError, match="not a readable"):
+        load_policy(corrupt)
+    bad_npz = tmp_path / "policy.npz"
+    bad_npz.write_bytes(b"garbage")
+    with pytest.raises(PolicyLoadError, match="not a quadcurr policy"):
+        load_policy(bad_npz)
+
+
+def test_mixer_reproduces_the_simulators_thrust_and_yaw_torque(vehicle) -> None:
+    rpm = np.array([14000.0, 15000.0, 13000.0, 16000.0])
+    force = vehicle.kf * rpm**2
+    thrust, tau_x, tau_y, tau_z = mixer_matrix(vehicle) @ force
+    assert thrust == pytest.approx(force.sum())
+    assert tau_z == pytest.approx(vehicle.km * (-rpm[0] ** 2 + rpm[1] ** 2 - rpm[2] ** 2 + rpm[3] ** 2))
+    # motors 2, 3 sit at +y: more thrust there rolls the drone positively about x
+    assert tau_x == pytest.approx(0.028 * (-force[0] - force[1] + force[2] + force[3]))
+    assert tau_y == pytest.approx(0.028 * (-force[0] + force[1] + force[2] - force[3]))
+
+
+def test_pid_meets_the_spec_from_region_a(vehicle) -> None:
+    settings = SimSettings(backend="vector")
+    starts = REGION_A.sample(np.random.default_rng(3), 100)
+    sim = make_simulator(vehicle, settings, 100)
+    pid = PIDController(vehicle, PIDGains(), settings.dt)
+    flights = fly(sim, pid, starts, np.tile([0.0, 0.0, 1.0, 0.0], (100, 1)), 240)
+    results = trial_metrics(flights.t, flights.states, flights.targets)
+    assert results["success"].mean() >= 0.9
+    assert np.median(results["pos_error_m"]) < 0.01
+
+
+def test_pid_tracks_any_yaw_and_rejects_nan(vehicle) -> None:
+    settings = SimSettings(backend="vector")
+    sim = make_simulator(vehicle, settings, 4)
+    yaws = np.radians([-179.0, -90.0, 120.0, 179.0])
+    targets = np.column_stack([np.full(4, 0.5), np.full(4, -0.5), np.full(4, 1.5), yaws])
+    starts = np.zeros((4, 12))
+    starts[:, 2] = 1.0
+    pid = PIDController(vehicle, PIDGains(), settings.dt)
+    flights = fly(sim, pid, starts, targets, 240)
+    results = trial_metrics(flights.t, flights.states, flights.targets)
+    assert results["success"].all(), results
+    with pytest.raises(ControllerInputError):
+        pid(np.full(12, np.inf), (0.0, 0.0, 1.0, 0.0))

@@ -1,0 +1,137 @@
+"""``quadcurr evaluate``: the files it writes agree with each other, scenarios are what they
+say, bad input is one clear line."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from quadcurr.evaluation.metrics import trial_metrics
+from quadcurr.evaluation.scenarios import DisturbanceScenario, InspectionScenario, RobustScenario, Waypoint
+from quadcurr.evaluation.scoring import INITIAL_COLUMNS, summarize
+from quadcurr.task.domains import PositionRegion
+
+
+def evaluate(tmp_path: Path, *overrides: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "quadcurr.cli", "evaluate", "progress=false", f"hydra.run.dir={tmp_path}/out",
+         f"mlflow.tracking_uri=sqlite:///{tmp_path}/mlflow.db", *overrides],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+
+
+def test_pid_robust_evaluation_writes_consistent_files(tmp_path: Path) -> None:
+    result = evaluate(tmp_path, "controller=pid", "scenario=robust", "trials=30")
+    assert result.returncode == 0, result.stderr
+    out = tmp_path / "out"
+    metrics = json.loads((out / "metrics.json").read_text())
+    rows = pd.read_csv(out / "trials.csv")
+    data = np.load(out / "trajectories.npz")
+    assert {"scenario", "controller", "backend", "policy", "overall", "regions"} <= set(metrics)
+    assert metrics["backend"] == "pybullet" and metrics["controller"] == "pid"
+    assert list(metrics["regions"]) == ["A", "B", "C"] and len(rows) == 30
+    assert data["states"].shape == (30, 241, 12) and data["rpms"].shape == (30, 241, 4) and data["t"].shape == (241,)
+    # the metrics are recomputable from the saved data
+    recomputed = trial_metrics(data["t"], data["states"], data["targets"])
+    np.testing.assert_allclose(rows["pos_error_m"], recomputed["pos_error_m"])
+    np.testing.assert_array_equal(rows["success"], recomputed["success"])
+    np.testing.assert_allclose(rows[INITIAL_COLUMNS], data["states"][:, 0])
+    for region in ("A", "B", "C"):
+        expected = summarize(rows[rows["group"] == region])
+        assert metrics["regions"][region] == pytest.approx(expected)
+    assert metrics["overall"]["trials"] == 30
+    # a real controller: the spec in most region-A trials
+    assert metrics["regions"]["A"]["success_rate"] >= 0.8
+    for plot in ("trajectories_3d.png", "states.png", "rpms.png"):
+        assert (out / plot).stat().st_size > 10_000
+    from mlflow.tracking import MlflowClient
+
+    client = MlflowClient(f"sqlite:///{tmp_path}/mlflow.db")
+    (run,) = client.search_runs([client.get_experiment_by_name("quadcurr").experiment_id])
+    assert run.data.tags["scenario"] == "robust"
+    assert run.data.metrics["A/success_rate"] == metrics["regions"]["A"]["success_rate"]
+
+
+def test_inspection_with_pid_reports_every_waypoint(tmp_path: Path) -> None:
+    result = evaluate(tmp_path, "controller=pid", "scenario=inspection", "backend=vector")
+    assert result.returncode == 0, result.stderr
+    metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    waypoints = metrics["waypoints"]
+    assert len(waypoints) == 10 and "wall4" in waypoints
+    assert all(w["trials"] == 1 for w in waypoints.values())
+    assert metrics["overall"]["success_rate"] >= 0.9
+    assert (tmp_path / "out" / "inspection_3d.png").exists()
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        (["scenario=nope"], "scenario"),
+        (["policy=/no/such/run"], "no policy at"),
+        (["controller=pid", "trials=0"], "trials"),
+        (["controller=pid", "backend=gpu"], "backend"),
+        (["controller=pid", "controller.tilt_p=fast"], "controller.tilt_p"),
+        (["controller=pid", "policy=x"], "policy"),
+    ],
+)
+def test_bad_input_is_one_line_before_anything_flies(tmp_path: Path, overrides: list[str], message: str) -> None:
+    result = evaluate(tmp_path, *overrides)
+    assert result.returncode != 0
+    assert message in result.stderr and "Traceback" not in result.stderr
+    assert not (tmp_path / "out" / "metrics.json").exists()
+
+
+def test_robust_trials_split_evenly_inside_their_regions() -> None:
+    regions = {
+        "A": PositionRegion("cylinder", (0.0, 0.0, 1.0), 1.5, 0.0, 1.5),
+        "B": PositionRegion("annulus", (0.0, 0.0, 1.0), 2.0, 1.5, 2.0),
+    }
+    scenario = RobustScenario(regions=regions, trials=7)
+    plan = scenario.plan(seed=4, dt=1 / 30, mass=0.027)
+    groups = [s.group for s in plan.segments]
+    assert groups == ["A"] * 4 + ["B"] * 3
+    for name, region in regions.items():
+        idx = [s.trial for s in plan.segments if s.group == name]
+        assert region.contains(plan.starts[idx, :3]).all()
+    np.testing.assert_array_equal(plan.starts, scenario.plan(seed=4, dt=1 / 30, mass=0.027).starts)
+    assert not np.array_equal(plan.starts, scenario.plan(seed=5, dt=1 / 30, mass=0.027).starts)
+
+
+def test_inspection_segments_hold_their_own_waypoint() -> None:
+    scenario = InspectionScenario(waypoints=(Waypoint((1.0, 0.0, 1.0), 170.0, 2.0), Waypoint((0.0, 1.0, 2.0), -170.0, 3.0)))
+    plan = scenario.plan(seed=0, dt=0.5, mass=0.027)
+    first, second = plan.segments
+    assert (first.first, first.last, second.first, second.last) == (0, 3, 4, 10)
+    np.testing.assert_allclose(plan.targets[0, 0:4], [[1.0, 0.0, 1.0, np.radians(170.0)]] * 4)
+    np.testing.assert_allclose(plan.targets[0, 4:11], [[0.0, 1.0, 2.0, np.radians(-170.0)]] * 7)
+
+
+def test_disturbance_kick_is_the_impulse_over_the_mass() -> None:
+    scenario = DisturbanceScenario(impulses_Ns=(0.01,), direction=(0.0, 3.0, 4.0), trials=2)
+    plan = scenario.plan(seed=0, dt=1 / 30, mass=0.027)
+    (step,) = plan.kicks
+    assert step == 30
+    np.testing.assert_allclose(plan.kicks[step], [[0.0, 0.6 * 0.01 / 0.027, 0.8 * 0.01 / 0.027]] * 2)
+    assert all(s.first == 30 for s in plan.segments)
+
+
+def test_pid_recovers_from_pushes(vehicle) -> None:
+    from quadcurr.controllers.pid import PIDController, PIDGains
+    from quadcurr.evaluation.flights import fly_plan
+    from quadcurr.evaluation.scoring import score_segments
+    from quadcurr.sim import SimSettings
+
+    settings = SimSettings(backend="vector")
+    plan = DisturbanceScenario(impulses_Ns=(0.01,), trials=6).plan(seed=1, dt=settings.dt, mass=vehicle.mass)
+    flights = fly_plan(plan, PIDController(vehicle, PIDGains(), settings.dt), vehicle, settings)
+    push = next(iter(plan.kicks))
+    speed_after = np.linalg.norm(flights.states[:, push, 6:9], axis=1)
+    np.testing.assert_allclose(speed_after, 0.01 / vehicle.mass, rtol=0.02)
+    rows = score_segments(flights, plan.segments)
+    assert rows["success"].all() and (rows["settling_time_s"] > 0).all()
