@@ -5,12 +5,18 @@ defaults:
   - task: paper
   - ppo: fast
   - curriculum: three_stage
-  - budget: default
+  - scenario@evaluation.scenario: robust
   - _self_
+  - budget: default         # after _self_: a budget may override anything here
 
 seed: 0
 resume: null              # a train run directory: continue it where it stopped
 progress: true            # a progress bar per stage
+evaluation:              # the finished curriculum's policy is flown through a scenario
+  enabled: true
+  trials: 30
+  backend: pybullet
+  workers: 2
 mlflow:
   tracking_uri: null      # null: sqlite:///mlflow.db here, what a bare `mlflow ui` shows
   experiment: quadcurr

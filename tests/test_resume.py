@@ -33,7 +33,7 @@ def test_sigkill_then_resume_finishes_without_repeating_work(tmp_path: Path) -> 
     run_dir = tmp_path / "run"
     uri = f"sqlite:///{tmp_path}/mlflow.db"
     first = quadcurr(
-        "train", "curriculum=skip_omega2", "budget=smoke", f"budget.stop.max_timesteps={STAGE_CAP}",
+        "train", "curriculum=skip_omega2", "curriculum.warmup=false", "budget=smoke", f"budget.stop.max_timesteps={STAGE_CAP}",
         "budget.checkpoint_every=4096", "progress=false", f"mlflow.tracking_uri={uri}",
         f"hydra.run.dir={run_dir}", cwd=tmp_path,
     )  # fmt: skip

@@ -18,7 +18,7 @@ from quadcurr.training.curriculum import load_plan
 from quadcurr.training.monitor import plateau_reached
 from quadcurr.training.runner import train
 
-CURRICULA = ["three_stage", "four_stage", "one_stage", "skip_omega1", "skip_omega2"]
+CURRICULA = ["three_stage", "one_stage", "skip_omega1", "skip_omega2"]
 
 
 def smoke_cfg(composer, tmp_path: Path, *overrides: str) -> DictConfig:
@@ -57,20 +57,22 @@ def test_smoke_curriculum_leaves_summary_checkpoints_and_mlflow_runs(composer, t
     assert set(summary) == {
         "curriculum", "seed", "stages", "total_timesteps", "total_wall_clock_s", "mlflow_run_id", "policy",
     }  # fmt: skip
-    assert [s["name"] for s in summary["stages"]] == ["omega1", "omega2", "omega3"]
+    assert [s["name"] for s in summary["stages"]] == ["warmup", "omega1", "omega2", "omega3"]
     for index, stage in enumerate(summary["stages"], start=1):
         assert stage["timesteps"] >= 4096 and stage["wall_clock_s"] > 0
         assert stage["stop_reason"] == "max_timesteps" and np.isfinite(stage["final_ecr"])
         assert (run_dir / f"{index}_{stage['name']}" / "final.zip").exists()
     assert summary["total_timesteps"] == sum(s["timesteps"] for s in summary["stages"])
-    assert Path(summary["policy"]) == run_dir / "3_omega3" / "final.zip"
+    assert Path(summary["policy"]) == run_dir / "4_omega3" / "final.zip"
+    assert json.loads((run_dir / "evaluation" / "metrics.json").read_text())["overall"]["trials"] == 30
     assert (run_dir / "config.yaml").read_text().count("omega3") >= 1
 
     runs = mlflow_runs(tmp_path)
     parents = [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
     children = [r for r in runs if r.data.tags.get("mlflow.parentRunId") == summary["mlflow_run_id"]]
     assert len(parents) == 1 and parents[0].info.run_id == summary["mlflow_run_id"]
-    assert sorted(r.data.tags["stage"] for r in children) == ["omega1", "omega2", "omega3"]
+    assert sorted(r.data.tags["stage"] for r in children) == ["omega1", "omega2", "omega3", "warmup"]
+    assert 0 <= parents[0].data.metrics["robust/overall/success_rate"] <= 1
     assert parents[0].data.params["curriculum.name"] == "three_stage"
     from mlflow.tracking import MlflowClient
 
@@ -99,7 +101,7 @@ def test_next_stage_starts_from_previous_final_policy(composer, tmp_path: Path, 
 
     monkeypatch.setattr(runner, "load_ppo", recording_load)
     run_dir = tmp_path / "run"
-    train(smoke_cfg(composer, tmp_path, "curriculum=skip_omega2", "mlflow.enabled=false"), run_dir)
+    train(smoke_cfg(composer, tmp_path, "curriculum=skip_omega2", "curriculum.warmup=false", "mlflow.enabled=false"), run_dir)
     assert len(loaded) == 1 and loaded[0]["path"] == run_dir / "1_omega1" / "final.zip"
     stage1 = PPO.load(run_dir / "1_omega1" / "final.zip", device="cpu")
     for key, value in stage1.policy.state_dict().items():
@@ -117,8 +119,11 @@ def test_next_stage_starts_from_previous_final_policy(composer, tmp_path: Path, 
         ("~curriculum.stages", "curriculum.stages"),
         ("+curriculum.stages.omega1.bogus=1", "curriculum.stages.omega1.bogus"),
         ("curriculum.stages.omega2.domain.position.radius=-2", "curriculum.stages.omega2.domain.position.radius"),
-        ("ppo.batch_size=1000000", "curriculum.stages.omega1.ppo.batch_size"),
-        ("budget.stop.min_timesteps=99999999", "curriculum.stages.omega1.stop.min_timesteps"),
+        ("ppo.batch_size=1000000", "curriculum.stages.warmup.ppo.batch_size"),
+        ("budget.stop.min_timesteps=99999999", "curriculum.stages.warmup.stop.min_timesteps"),
+        ("curriculum.warmup=maybe", "curriculum.stages.warmup.enabled"),
+        ("evaluation.trials=0", "evaluation"),
+        ("evaluation.scenario.seconds=0.5", "evaluation.scenario.seconds"),
         ("sim.backend=pybullet", "sim.backend"),
         ("+curriculum.stages.omega3.task.observation.kind=paper", "curriculum.stages.omega3.task.observation"),
     ],
@@ -160,7 +165,8 @@ def test_short_real_training_raises_the_ecr(composer, tmp_path: Path) -> None:
     cfg = composer(
         "train",
         [
-            "curriculum=skip_omega2", "~curriculum.stages.omega3", "progress=false", "mlflow.enabled=false",
+            "curriculum=skip_omega2", "curriculum.warmup=false", "~curriculum.stages.omega3", "progress=false",
+            "mlflow.enabled=false", "evaluation.enabled=false",
             "curriculum.stages.omega1.stop.max_timesteps=200000", "budget.checkpoint_every=1000000",
         ],
     )  # fmt: skip

@@ -11,3 +11,5 @@ ppo:                  # one small rollout per update, so a stage really stops ne
   n_envs: 32
   n_steps: 64
   batch_size: 1024
+evaluation:           # the final evaluation on the fast backend
+  backend: vector

@@ -1,7 +1,14 @@
-# The paper's curriculum: Ω1 → Ω2 → Ω3, each stage from the previous stage's policy.
-# Stages run in the order listed; `stages.<name>.<key>` below a stage overrides it.
+# The paper's curriculum Ω1 → Ω2 → Ω3, each stage from the previous stage's policy, behind a
+# short warm-up that is not in the paper: Ω1 from the ground converges to sitting still
+# (LEARNING.md trap 2, reproduced here: ECR exactly 3750). `curriculum.warmup=false` runs the
+# paper's three stages alone. Stages run in the order listed; `stages.<name>.<key>` overrides.
 defaults:
+  - /stage@stages.warmup: warmup_hover
   - /stage@stages.omega1: omega1_hover
   - /stage@stages.omega2: omega2_pose
   - /stage@stages.omega3: omega3_velocity
 name: three_stage
+warmup: true
+stages:
+  warmup:
+    enabled: ${curriculum.warmup}

@@ -81,18 +81,24 @@ def _policy_in_directory(directory: Path) -> Path:
     raise PolicyLoadError(f"{directory} holds no policy (no summary.json, {POLICY_FILE} or final.zip)")
 
 
+def checkpoint_state_dict(path: Path) -> dict[str, Any]:
+    """The policy network's tensors inside an SB3 checkpoint zip (no SB3 needed)."""
+    import torch
+
+    try:
+        with zipfile.ZipFile(path) as archive:
+            return torch.load(io.BytesIO(archive.read("policy.pth")), map_location="cpu", weights_only=True)
+    except (zipfile.BadZipFile, KeyError, RuntimeError, OSError) as exc:
+        raise PolicyLoadError(f"{path} is not a readable Stable-Baselines3 checkpoint ({exc})") from None
+
+
 def _from_checkpoint(path: Path) -> LearnedPolicy:
     """Convert an SB3 stage checkpoint, reading its stage's settings from the run's config."""
-    import torch
     from omegaconf import OmegaConf
 
     from quadcurr.training.curriculum import load_plan
 
-    try:
-        with zipfile.ZipFile(path) as archive:
-            state_dict = torch.load(io.BytesIO(archive.read("policy.pth")), map_location="cpu", weights_only=True)
-    except (zipfile.BadZipFile, KeyError, RuntimeError, OSError) as exc:
-        raise PolicyLoadError(f"{path} is not a readable Stable-Baselines3 checkpoint ({exc})") from None
+    state_dict = checkpoint_state_dict(path)
     run_dir, stage_folder = path.parent.parent, path.parent.name
     config = run_dir / "config.yaml"
     if not config.exists():

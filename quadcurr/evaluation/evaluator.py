@@ -26,7 +26,7 @@ from quadcurr.errors import ConfigError
 from quadcurr.evaluation import plots
 from quadcurr.evaluation.flights import fly_plan
 from quadcurr.evaluation.rollout import Flights
-from quadcurr.evaluation.scenarios import SCENARIOS, Scenario
+from quadcurr.evaluation.scenarios import Scenario, load_scenario
 from quadcurr.evaluation.scoring import score_segments, summarize, summarize_groups
 from quadcurr.sim.base import SimSettings
 from quadcurr.training.settings import TrackingSettings
@@ -62,14 +62,10 @@ def load_request(cfg: DictConfig) -> EvaluationRequest:
     if backend not in ("pybullet", "vector"):
         raise ConfigError("backend", f"must be pybullet or vector, got {backend!r}")
     sim = build(SimSettings, {**(to_plain(cfg.get("sim")) or {}), "backend": backend}, "sim")
-    scenario_cfg = to_plain(cfg.get("scenario")) or {}
-    name = scenario_cfg.get("name")
-    if name not in SCENARIOS:
-        raise ConfigError("scenario", f"unknown scenario {name!r}; choose one of {', '.join(SCENARIOS)}")
-    if cfg.get("trials") is not None:
-        scenario_cfg["trials"] = cfg.trials  # trials=N on the command line wins
-    scenario = build(SCENARIOS[name], scenario_cfg, "scenario")
-    check_positive(scenario.trials, "trials")
+    trials = cfg.get("trials")
+    if trials is not None:
+        check_positive(trials, "trials")  # trials=N on the command line wins
+    scenario = load_scenario(cfg.get("scenario"), "scenario", trials)
     controller_cfg = to_plain(cfg.get("controller")) or {}
     kind = controller_cfg.pop("name", None)
     policy = cfg.get("policy")
@@ -127,6 +123,22 @@ def _training_run_id(policy_source: str | None) -> str | None:
 
 
 def evaluate(request: EvaluationRequest, out_dir: Path) -> dict[str, Any]:
+    """Fly, score, write the files and plots, and log them as an MLflow run of their own."""
+    metrics, figures = write_evaluation(request, out_dir)
+    _log(request, metrics, out_dir, figures)
+    return metrics
+
+
+def flat_metrics(metrics: dict[str, Any], group_key: str, prefix: str = "") -> dict[str, float]:
+    """``metrics.json`` as MLflow metrics: ``overall/success_rate``, ``A/success_rate``, …"""
+    values = {f"{prefix}overall/{k}": v for k, v in metrics["overall"].items() if v is not None}
+    for group, summary in metrics[group_key].items():
+        values |= {f"{prefix}{group}/{k}": v for k, v in summary.items() if v is not None}
+    return values
+
+
+def write_evaluation(request: EvaluationRequest, out_dir: Path) -> tuple[dict[str, Any], list[Path]]:
+    """Fly and score ``request``; write metrics.json, trials.csv, trajectories.npz, plots."""
     flights, rows = _fly(request)
     out_dir.mkdir(parents=True, exist_ok=True)
     policy = request.policy_source
@@ -148,8 +160,7 @@ def evaluate(request: EvaluationRequest, out_dir: Path) -> dict[str, Any]:
     for name, draw in PLOTS[request.scenario.name]:
         draw(flights, rows, out_dir / name)
         figures.append(out_dir / name)
-    _log(request, metrics, out_dir, figures)
-    return metrics
+    return metrics, figures
 
 
 def _log(request: EvaluationRequest, metrics: dict[str, Any], out_dir: Path, figures: list[Path]) -> None:
@@ -161,10 +172,7 @@ def _log(request: EvaluationRequest, metrics: dict[str, Any], out_dir: Path, fig
         tags["train_run_id"] = train_run
     run = tracker.start(f"evaluate_{request.scenario.name}_{request.controller.name}", tags)
     tracker.params(run, {"trials": request.scenario.trials, "seed": request.seed})
-    values = {f"overall/{k}": v for k, v in metrics["overall"].items() if v is not None}
-    for group, summary in metrics[request.scenario.group_key].items():
-        values |= {f"{group}/{k}": v for k, v in summary.items() if v is not None}
-    tracker.metrics(run, values, 0)
+    tracker.metrics(run, flat_metrics(metrics, request.scenario.group_key), 0)
     for path in [out_dir / "metrics.json", out_dir / "trials.csv", *figures]:
         tracker.artifact(run, path)
     tracker.finish(run)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import ClassVar, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 
@@ -200,3 +200,17 @@ class DisturbanceScenario:
 
 SCENARIOS = {"robust": RobustScenario, "inspection": InspectionScenario, "disturbance": DisturbanceScenario}
 Scenario = RobustScenario | InspectionScenario | DisturbanceScenario
+
+
+def load_scenario(values: Any, key: str, trials: int | None = None) -> Scenario:
+    """The scenario a config names (``values.name``), with ``trials`` overriding its own."""
+    from quadcurr.configtools import build, to_plain
+    from quadcurr.errors import ConfigError
+
+    plain = dict(to_plain(values) or {})
+    name = plain.get("name")
+    if name not in SCENARIOS:
+        raise ConfigError(key, f"unknown scenario {name!r}; choose one of {', '.join(SCENARIOS)}")
+    if trials is not None:
+        plain["trials"] = trials
+    return build(SCENARIOS[name], plain, key)

@@ -7,6 +7,7 @@ and its stop criteria (the stage's own, with the chosen ``budget`` on top).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
@@ -15,13 +16,14 @@ from omegaconf import DictConfig, OmegaConf
 from quadcurr.config import load_environment
 from quadcurr.configtools import build, to_plain
 from quadcurr.errors import ConfigError
+from quadcurr.evaluation.scenarios import Scenario, load_scenario
 from quadcurr.sim.base import SimSettings
 from quadcurr.task.domains import InitDomain
 from quadcurr.task.settings import TaskSettings
 from quadcurr.training.settings import PPOSettings, RunSettings, StopSettings, TrackingSettings
 from quadcurr.vehicle import Vehicle
 
-STAGE_KEYS = {"domain", "task", "ppo", "stop"}
+STAGE_KEYS = {"domain", "task", "ppo", "stop", "enabled"}
 
 
 @dataclass(frozen=True)
@@ -34,6 +36,15 @@ class Stage:
 
 
 @dataclass(frozen=True)
+class FinalEvaluation:
+    """The evaluation a finished curriculum's policy gets, logged to its parent run."""
+
+    scenario: Scenario
+    sim: SimSettings  # the backend it flies on
+    workers: int
+
+
+@dataclass(frozen=True)
 class TrainPlan:
     """Everything ``quadcurr train`` needs, validated before any training starts."""
 
@@ -42,6 +53,7 @@ class TrainPlan:
     vehicle: Vehicle
     sim: SimSettings
     run: RunSettings
+    evaluation: FinalEvaluation | None = None
 
 
 def _merged(base: Any, override: Any) -> Any:
@@ -70,6 +82,11 @@ def load_plan(cfg: DictConfig) -> TrainPlan:
         unknown = sorted(set(stage_cfg) - STAGE_KEYS)
         if unknown:
             raise ConfigError(f"{key}.{unknown[0]}", f"unknown key (known: {', '.join(sorted(STAGE_KEYS))})")
+        enabled = stage_cfg.get("enabled", True)
+        if not isinstance(enabled, bool):
+            raise ConfigError(f"{key}.enabled", f"expected true or false, got {enabled!r}")
+        if not enabled:
+            continue
         if stage_cfg.get("domain") is None:
             raise ConfigError(f"{key}.domain", "every stage needs an initialization domain")
         stages.append(
@@ -81,6 +98,8 @@ def load_plan(cfg: DictConfig) -> TrainPlan:
                 stop=build(StopSettings, _merged(stage_cfg.get("stop"), budget_stop), f"{key}.stop"),
             )
         )
+    if not stages:
+        raise ConfigError("curriculum.stages", "every stage is disabled")
     dims = {s.task.observation.dim for s in stages}
     if len(dims) > 1:
         raise ConfigError(f"curriculum.stages.{stages[-1].name}.task.observation", "all stages must observe the same")
@@ -93,7 +112,21 @@ def load_plan(cfg: DictConfig) -> TrainPlan:
         progress=bool(cfg.get("progress", True)),
         tracking=build(TrackingSettings, cfg.get("mlflow"), "mlflow"),
     )
-    return TrainPlan(str(curriculum.name), tuple(stages), vehicle, sim, run)
+    return TrainPlan(str(curriculum.name), tuple(stages), vehicle, sim, run, _final_evaluation(cfg, sim))
+
+
+def _final_evaluation(cfg: Any, sim: SimSettings) -> FinalEvaluation | None:
+    values = cfg.get("evaluation")
+    if values is None or not values.get("enabled", True):
+        return None
+    trials = _int(values, "trials", "evaluation.trials", 30)
+    workers = _int(values, "workers", "evaluation.workers", 1)
+    if trials < 1 or workers < 1:
+        raise ConfigError("evaluation", f"trials and workers must be positive, got {trials} and {workers}")
+    scenario = load_scenario(values.get("scenario"), "evaluation.scenario", trials)
+    backend = values.get("backend", "pybullet")
+    eval_sim = build(SimSettings, {**dataclasses.asdict(sim), "backend": backend}, "evaluation")
+    return FinalEvaluation(scenario, eval_sim, workers)
 
 
 def _int(cfg: Any, name: str, key: str | None = None, default: int = 0) -> int:

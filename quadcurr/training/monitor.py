@@ -32,6 +32,8 @@ class StageProgress:
     ecr_history: list[tuple[int, float]] = field(default_factory=list)  # (stage timesteps, ECR)
     last_checkpoint_at: int = 0
     last_eval_at: int = 0
+    best_score: tuple[float, float] | None = None  # (success rate, −median position error)
+    best_at: int | None = None
     stop_reason: str | None = None
     run_id: str | None = None
 
@@ -80,11 +82,12 @@ class StageMonitor(BaseCallback):
         progress: StageProgress,
         log_metrics: Callable[[dict[str, float], int], None],
         save_checkpoint: Callable[[], None],
+        save_best: Callable[[], None],
         max_episode_steps: int,
     ) -> None:
         super().__init__()
         self.plan, self.stage, self.record = plan, stage, progress
-        self.log_metrics, self.save_checkpoint = log_metrics, save_checkpoint
+        self.log_metrics, self.save_checkpoint, self.save_best = log_metrics, save_checkpoint, save_best
         self.max_episode_steps = max_episode_steps
         self._returns: list[float] = []
         self._lengths: list[int] = []
@@ -94,6 +97,9 @@ class StageMonitor(BaseCallback):
 
     # SB3 hooks -----------------------------------------------------------------------------
     def _on_training_start(self) -> None:
+        spec = self.stage.stop.spec
+        if spec is not None and spec.keep_best and self.record.best_score is None:
+            self.evaluate_now()  # the policy handed on competes for best too
         self._clock = time.perf_counter()
         if self.plan.run.progress:
             from tqdm import tqdm
@@ -148,16 +154,29 @@ class StageMonitor(BaseCallback):
     # stop criteria ---------------------------------------------------------------------------
     def _check_stop(self, metrics: dict[str, float]) -> None:
         stop, record = self.stage.stop, self.record
+        success = None
+        if stop.spec is not None and record.timesteps - record.last_eval_at >= stop.spec.every:
+            record.last_eval_at = record.timesteps
+            result = self.evaluate_now()
+            metrics |= result
+            success = result["eval/success_rate"]
         if record.timesteps < stop.min_timesteps:
             return
         if stop.plateau is not None and plateau_reached(record.ecr_history, stop.plateau.window, stop.plateau.tolerance):
             self._finish("ecr_plateau")
-        if stop.spec is not None and record.timesteps - record.last_eval_at >= stop.spec.every:
-            record.last_eval_at = record.timesteps
-            result = spec_success_rate(self.plan, self.stage, current_policy(self.model, self.plan, self.stage))
-            metrics |= result
-            if result["eval/success_rate"] >= stop.spec.success_rate:
-                self._finish("spec_reached")
+        if stop.spec is not None and success is not None and success >= stop.spec.success_rate:
+            self._finish("spec_reached")
+
+    def evaluate_now(self) -> dict[str, float]:
+        """The spec evaluation of the current policy; with ``keep_best``, a new best is saved."""
+        rule = self.stage.stop.spec
+        assert rule is not None
+        result = spec_success_rate(self.plan, self.stage, current_policy(self.model, self.plan, self.stage))
+        score = (result["eval/success_rate"], -result["eval/pos_error_m_median"])
+        if rule.keep_best and (self.record.best_score is None or score > tuple(self.record.best_score)):
+            self.record.best_score, self.record.best_at = score, self.record.timesteps
+            self.save_best()
+        return result
 
     def _finish(self, reason: str) -> None:
         if not self._stop:

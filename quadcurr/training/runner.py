@@ -19,15 +19,15 @@ from typing import Any
 import torch
 from omegaconf import DictConfig, OmegaConf
 
-from quadcurr.controllers.loading import POLICY_FILE
+from quadcurr.controllers.loading import POLICY_FILE, checkpoint_state_dict, header_for, policy_from_state_dict
 from quadcurr.envs.vec_env import QuadVecEnv
 from quadcurr.training.curriculum import Stage, TrainPlan, load_plan
-from quadcurr.training.monitor import StageMonitor, StageProgress, current_policy
+from quadcurr.training.monitor import StageMonitor, StageProgress
 from quadcurr.training.ppo import load_ppo, new_ppo
 from quadcurr.training.tracking import Tracker
 
 CONFIG_FILE, PROGRESS_FILE, SUMMARY_FILE = "config.yaml", "progress.json", "summary.json"
-CHECKPOINT, FINAL = "checkpoint.zip", "final.zip"
+CHECKPOINT, FINAL, BEST = "checkpoint.zip", "final.zip", "best.zip"
 
 
 def write_atomic(path: Path, text: str) -> None:
@@ -136,6 +136,10 @@ class CurriculumRunner:
         env = QuadVecEnv(stage.ppo.n_envs, self.plan.vehicle, self.plan.sim, stage.task, stage.domain, seed)
         model = new_ppo(env, stage.ppo, seed) if resume_from is None else load_ppo(resume_from, env, stage.ppo, seed)
         if fresh:
+            # Count on from where the previous stage ended, even if it handed on an earlier
+            # (best) checkpoint, so every metric's step keeps increasing.
+            previous = state.stages[index - 1] if index > 0 else None
+            model.num_timesteps = previous.start_timesteps + previous.timesteps if previous else 0
             record.start_timesteps = model.num_timesteps
 
         def save_checkpoint() -> None:
@@ -145,7 +149,10 @@ class CurriculumRunner:
         def log_metrics(values: dict[str, float], step: int) -> None:
             self.tracker.metrics(record.run_id, values, step)
 
-        monitor = StageMonitor(self.plan, stage, record, log_metrics, save_checkpoint, env.task.max_steps)
+        def save_best() -> None:
+            save_model_atomic(model, stage_dir / BEST)
+
+        monitor = StageMonitor(self.plan, stage, record, log_metrics, save_checkpoint, save_best, env.task.max_steps)
         remaining = stage.stop.max_timesteps - record.timesteps
         try:
             model.learn(total_timesteps=remaining, callback=monitor, reset_num_timesteps=False)
@@ -154,8 +161,13 @@ class CurriculumRunner:
             raise
         record.timesteps = model.num_timesteps - record.start_timesteps
         record.stop_reason = record.stop_reason or "max_timesteps"
-        save_model_atomic(model, stage_dir / FINAL)
-        current_policy(model, self.plan, stage).save(stage_dir / POLICY_FILE)
+        if stage.stop.spec is not None and stage.stop.spec.keep_best:
+            monitor.evaluate_now()  # the last policy competes too
+            os.replace(stage_dir / BEST, stage_dir / FINAL)
+        else:
+            save_model_atomic(model, stage_dir / FINAL)
+        header = header_for(stage.task, self.plan.vehicle, stage.ppo.activation, stage.ppo.bounded_mean)
+        policy_from_state_dict(checkpoint_state_dict(stage_dir / FINAL), header).save(stage_dir / POLICY_FILE)
         (stage_dir / CHECKPOINT).unlink(missing_ok=True)
         state.save(self.run_dir)
         self.tracker.metrics(
@@ -195,8 +207,30 @@ class CurriculumRunner:
             summary["total_timesteps"],
         )  # fmt: skip
         self.tracker.artifact(parent, self.run_dir / SUMMARY_FILE)
+        if self.plan.evaluation is not None and policy is not None:
+            self._evaluate_final(policy, parent, summary["total_timesteps"])
         self.tracker.finish(parent)
         return summary
+
+    def _evaluate_final(self, policy: Path, parent: str | None, step: int) -> None:
+        """Fly the final policy through the configured scenario; log it to the parent run."""
+        from quadcurr.controllers.loading import load_policy
+        from quadcurr.evaluation.evaluator import EvaluationRequest, flat_metrics, write_evaluation
+
+        final = self.plan.evaluation
+        assert final is not None
+        request = EvaluationRequest(
+            final.scenario, load_policy(policy), str(policy), self.plan.vehicle, final.sim, self.plan.run.seed,
+            final.workers, self.plan.run.progress, self.plan.run.tracking,
+        )  # fmt: skip
+        out = self.run_dir / "evaluation"
+        metrics, figures = write_evaluation(request, out)
+        name = final.scenario.name
+        self.tracker.metrics(parent, flat_metrics(metrics, final.scenario.group_key, f"{name}/"), step)
+        for path in [out / "metrics.json", out / "trials.csv", *figures]:
+            self.tracker.artifact(parent, path, "evaluation")
+        overall = metrics["overall"]
+        print(f"{name} evaluation ({final.sim.backend}): {overall['success_rate']:.1%} of {overall['trials']} met the spec")
 
 
 def train(cfg: DictConfig, run_dir: Path, tags: dict[str, str] | None = None) -> dict[str, Any]:

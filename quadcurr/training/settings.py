@@ -64,12 +64,16 @@ class PlateauRule:
 
 @dataclass(frozen=True)
 class SpecRule:
-    """Stop once a periodic deterministic evaluation meets the spec often enough."""
+    """Periodic deterministic flights from the stage's domain, scored by the spec: stop once
+    ``success_rate`` of them meet it."""
 
     every: int = 1_000_000  # timesteps between evaluations
     trials: int = 64
     seconds: float = 8.0
     success_rate: float = 0.95
+    # Hand on the policy that scored best in these evaluations (the last one included), not
+    # simply the last: more training can lower the success rate (LEARNING.md).
+    keep_best: bool = True
 
     def __post_init__(self) -> None:
         check(self.every > 0, "every", f"must be positive, got {self.every}")

@@ -1,0 +1,43 @@
+"""``quadcurr compare [sweep=...] [curricula=[...]] [filter=...]``: Table II and ECR curves."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import hydra
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig
+
+from quadcurr.commands.common import CONFIG_PATH, run_reporting_errors
+
+
+def _compare(cfg: DictConfig) -> None:
+    from quadcurr.configtools import build, to_plain
+    from quadcurr.reports.collect import RunFilter, collect
+    from quadcurr.reports.compare import ecr_figure, markdown, table
+    from quadcurr.training.settings import TrackingSettings
+    from quadcurr.training.tracking import Tracker
+
+    values = {k: v for k, v in (to_plain(cfg) or {}).items() if k != "mlflow"}
+    selection = build(RunFilter, values, "compare")
+    tracker = Tracker(build(TrackingSettings, {**to_plain(cfg.mlflow), "experiment": selection.experiment}, "mlflow"))
+    data = collect(tracker.client, selection)
+    if data.stages.empty:
+        print(f"quadcurr compare: no finished training runs match {values}; nothing to compare", file=sys.stderr)
+        raise SystemExit(1)
+    out = Path(HydraConfig.get().runtime.output_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    result = table(data)
+    text = markdown(result)
+    print(text)
+    result.to_csv(out / "table.csv", index=False)
+    (out / "table.md").write_text(text)
+    data.stages.to_csv(out / "stages.csv", index=False)
+    ecr_figure(data, out / "ecr.png")
+    print(f"{data.runs['run_id'].nunique()} runs; table.csv, table.md and ecr.png in {out}")
+
+
+@hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="compare")
+def main(cfg: DictConfig) -> None:
+    run_reporting_errors(_compare, cfg)

@@ -1,0 +1,1 @@
+"""Reading training runs back from MLflow and comparing curricula (``quadcurr compare``)."""

@@ -1,0 +1,76 @@
+"""Training runs as tables: one row per (run, stage), and each stage's ECR curve.
+
+A training run is an MLflow parent run tagged ``curriculum`` and ``seed`` with one child run
+per stage (``stage``, ``stage_index``); evaluation runs (tag ``kind=evaluation``) are skipped.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import pandas as pd
+
+
+@dataclass(frozen=True)
+class RunFilter:
+    experiment: str = "quadcurr"
+    sweep: str | None = None  # the ``sweep`` tag a multirun gives its jobs
+    curricula: tuple[str, ...] = ()  # empty: all
+    filter: str | None = None  # any extra MLflow search filter, e.g. "tags.seed = '1'"
+    finished_only: bool = True
+
+
+@dataclass
+class Collected:
+    stages: pd.DataFrame  # run_id, curriculum, seed, stage_index, stage, timesteps, wall_clock_s, final_ecr, end_step
+    runs: pd.DataFrame  # run_id, curriculum, seed, sweep, robust_success_rate
+    ecr: pd.DataFrame  # run_id, curriculum, seed, stage, step (cumulative samples), ecr
+
+
+def _search_filter(f: RunFilter) -> str:
+    parts = ["tags.curriculum != ''"]
+    if f.sweep:
+        parts.append(f"tags.sweep = '{f.sweep}'")
+    if f.finished_only:
+        parts.append("attributes.status = 'FINISHED'")
+    if f.filter:
+        parts.append(f.filter)
+    return " and ".join(parts)
+
+
+def collect(client, f: RunFilter) -> Collected:  # type: ignore[no-untyped-def]
+    """Everything ``compare`` needs from the runs ``f`` selects (empty frames when none)."""
+    experiment = client.get_experiment_by_name(f.experiment)
+    empty = Collected(pd.DataFrame(), pd.DataFrame(), pd.DataFrame())
+    if experiment is None:
+        return empty
+    found = client.search_runs([experiment.experiment_id], _search_filter(f), max_results=5000)
+    parents = [
+        r for r in found
+        if "mlflow.parentRunId" not in r.data.tags and r.data.tags.get("kind") != "evaluation"
+        and (not f.curricula or r.data.tags.get("curriculum") in f.curricula)
+    ]  # fmt: skip
+    if not parents:
+        return empty
+    children = client.search_runs([experiment.experiment_id], "tags.stage != ''", max_results=50000)
+    by_parent: dict[str, list] = {}
+    for child in children:
+        by_parent.setdefault(child.data.tags.get("mlflow.parentRunId", ""), []).append(child)
+    stage_rows, run_rows, ecr_rows = [], [], []
+    for parent in parents:
+        tags = parent.data.tags
+        base = {"run_id": parent.info.run_id, "curriculum": tags["curriculum"], "seed": int(tags.get("seed", -1))}
+        run_rows.append(base | {"sweep": tags.get("sweep"), "robust_success_rate": parent.data.metrics.get("robust/overall/success_rate")})
+        for child in sorted(by_parent.get(parent.info.run_id, []), key=lambda r: int(r.data.tags["stage_index"])):
+            m = child.data.metrics
+            history = client.get_metric_history(child.info.run_id, "ecr")
+            stage_rows.append(base | {
+                "stage_index": int(child.data.tags["stage_index"]),
+                "stage": child.data.tags["stage"],
+                "timesteps": m.get("stage_timesteps"),
+                "wall_clock_s": m.get("wall_clock_s"),
+                "final_ecr": m.get("final_ecr"),
+                "end_step": max((h.step for h in history), default=None),
+            })  # fmt: skip
+            ecr_rows += [base | {"stage": child.data.tags["stage"], "step": h.step, "ecr": h.value} for h in history]
+    return Collected(pd.DataFrame(stage_rows), pd.DataFrame(run_rows), pd.DataFrame(ecr_rows))

@@ -1,0 +1,43 @@
+"""``quadcurr compare``: Table II over seeds from real training runs in MLflow."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from quadcurr.reports.compare import mean_ci
+
+
+def cli(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "quadcurr.cli", *args], capture_output=True, text=True, timeout=300)
+
+
+def test_mean_ci_is_the_student_t_interval() -> None:
+    mean, half, n = mean_ci(pd.Series([1.0, 2.0, 3.0, None]))
+    assert (mean, n) == (2.0, 3)
+    assert half == pytest.approx(4.302653 * 1.0 / 3**0.5, rel=1e-6)  # t(0.975, 2) · s / √n
+    assert mean_ci(pd.Series([5.0]))[0] == 5.0
+
+
+def test_compare_tabulates_seeds_of_each_curriculum(tmp_path: Path) -> None:
+    uri = f"sqlite:///{tmp_path}/mlflow.db"
+    for seed in (0, 1):
+        result = cli("train", "budget=smoke", "progress=false", f"seed={seed}", f"mlflow.tracking_uri={uri}",
+                     f"hydra.run.dir={tmp_path}/run{seed}")  # fmt: skip
+        assert result.returncode == 0, result.stderr
+    result = cli("compare", f"mlflow.tracking_uri={uri}", f"hydra.run.dir={tmp_path}/cmp")
+    assert result.returncode == 0, result.stderr
+    table = pd.read_csv(tmp_path / "cmp" / "table.csv")
+    assert list(table["stage"]) == ["warmup", "omega1", "omega2", "omega3", "total"]
+    total = table[table["stage"] == "total"].iloc[0]
+    assert total["seeds"] == 2 and total["samples_mean"] == pytest.approx(4 * 4096, rel=0.5)
+    assert 0.0 <= total["robust_success_rate_mean"] <= 1.0
+    assert "| three_stage | total | 2 |" in (tmp_path / "cmp" / "table.md").read_text()
+    assert (tmp_path / "cmp" / "ecr.png").stat().st_size > 10_000
+
+    nothing = cli("compare", f"mlflow.tracking_uri={uri}", "sweep=no-such-sweep", f"hydra.run.dir={tmp_path}/none")
+    assert nothing.returncode == 1 and "nothing to compare" in nothing.stderr
