@@ -38,6 +38,15 @@ def _flags_to_overrides(args: list[str], flags: tuple[str, ...]) -> list[str]:
     return out
 
 
+def _resume_in_place(args: list[str]) -> list[str]:
+    """``resume=DIR`` continues DIR, so Hydra's own files (train.log) go there too instead of
+    into a fresh, otherwise empty run directory."""
+    resume = next((a.split("=", 1)[1] for a in args if a.startswith("resume=")), "")
+    if resume and resume != "null" and not any(a.startswith("hydra.run.dir=") for a in args):
+        return [*args, f"hydra.run.dir={resume}"]
+    return args
+
+
 def main(argv: list[str] | None = None) -> None:
     args = list(sys.argv[1:] if argv is None else argv)
     if not args or args[0] in ("-h", "--help", "help"):
@@ -49,6 +58,8 @@ def main(argv: list[str] | None = None) -> None:
         raise SystemExit(2)
     if command == "bench":
         args = _flags_to_overrides(args, ("out",))
+    if command == "train":
+        args = _resume_in_place(args)
     module = importlib.import_module(f"quadcurr.commands.{command}")
     sys.argv = [f"quadcurr {command}", *args]
     module.main()

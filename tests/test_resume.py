@@ -49,7 +49,7 @@ def test_sigkill_then_resume_finishes_without_repeating_work(tmp_path: Path) -> 
     killed_at = before["stages"][1]["timesteps"]
     assert 0 < killed_at < STAGE_CAP
 
-    second = quadcurr("train", f"resume={run_dir}", "hydra.run.dir=" + str(tmp_path / "unused"), cwd=tmp_path)
+    second = quadcurr("train", f"resume={run_dir}", cwd=tmp_path)
     output = second.communicate(timeout=240)[0]
     assert second.returncode == 0, output
     summary = json.loads((run_dir / "summary.json").read_text())
@@ -59,6 +59,8 @@ def test_sigkill_then_resume_finishes_without_repeating_work(tmp_path: Path) -> 
         assert summary["stages"][0][key] == before["stages"][0][key], key
     assert STAGE_CAP <= summary["stages"][1]["timesteps"] < STAGE_CAP + 2048 + 32
     assert summary["mlflow_run_id"] == before["parent_run_id"]
+    assert not (tmp_path / "runs").exists(), "a resume writes into the resumed run, no fresh run dir"
+    assert (run_dir / "train.log").exists() and (run_dir / "ecr.png").exists()
 
     client = MlflowClient(uri)
     runs = client.search_runs([client.get_experiment_by_name("quadcurr").experiment_id])

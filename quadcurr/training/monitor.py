@@ -84,7 +84,10 @@ class StageMonitor(BaseCallback):
         save_checkpoint: Callable[[], None],
         save_best: Callable[[], None],
         max_episode_steps: int,
+        started: float,
     ) -> None:
+        """``started``: ``time.perf_counter()`` when the stage's setup began, so its wall-clock
+        includes building the envs and loading the model."""
         super().__init__()
         self.plan, self.stage, self.record = plan, stage, progress
         self.log_metrics, self.save_checkpoint, self.save_best = log_metrics, save_checkpoint, save_best
@@ -92,7 +95,7 @@ class StageMonitor(BaseCallback):
         self._returns: list[float] = []
         self._lengths: list[int] = []
         self._stop = False
-        self._clock = time.perf_counter()
+        self._clock = started
         self._bar = None
 
     # SB3 hooks -----------------------------------------------------------------------------
@@ -100,7 +103,6 @@ class StageMonitor(BaseCallback):
         spec = self.stage.stop.spec
         if spec is not None and spec.keep_best and self.record.best_score is None:
             self.evaluate_now()  # the policy handed on competes for best too
-        self._clock = time.perf_counter()
         if self.plan.run.progress:
             from tqdm import tqdm
 
@@ -150,6 +152,12 @@ class StageMonitor(BaseCallback):
     def _on_training_end(self) -> None:
         if self._bar is not None:
             self._bar.close()
+
+    def stop_clock(self) -> None:
+        """Count the time since the last rollout (final evaluation, saving) into the stage."""
+        now = time.perf_counter()
+        self.record.wall_clock_s += now - self._clock
+        self._clock = now
 
     # stop criteria ---------------------------------------------------------------------------
     def _check_stop(self, metrics: dict[str, float]) -> None:

@@ -27,6 +27,7 @@ from quadcurr.training.ppo import load_ppo, new_ppo
 from quadcurr.training.tracking import Tracker
 
 CONFIG_FILE, PROGRESS_FILE, SUMMARY_FILE = "config.yaml", "progress.json", "summary.json"
+ECR_FIGURE = "ecr.png"
 CHECKPOINT, FINAL, BEST = "checkpoint.zip", "final.zip", "best.zip"
 
 
@@ -132,6 +133,7 @@ class CurriculumRunner:
         self, index: int, stage: Stage, record: StageProgress, state: RunState, stage_dir: Path,
         resume_from: Path | None, fresh: bool,
     ) -> None:  # fmt: skip
+        started = time.perf_counter()
         seed = self.plan.run.seed * 1000 + index  # a distinct, reproducible stream per stage
         env = QuadVecEnv(stage.ppo.n_envs, self.plan.vehicle, self.plan.sim, stage.task, stage.domain, seed)
         model = new_ppo(env, stage.ppo, seed) if resume_from is None else load_ppo(resume_from, env, stage.ppo, seed)
@@ -152,7 +154,7 @@ class CurriculumRunner:
         def save_best() -> None:
             save_model_atomic(model, stage_dir / BEST)
 
-        monitor = StageMonitor(self.plan, stage, record, log_metrics, save_checkpoint, save_best, env.task.max_steps)
+        monitor = StageMonitor(self.plan, stage, record, log_metrics, save_checkpoint, save_best, env.task.max_steps, started)
         remaining = stage.stop.max_timesteps - record.timesteps
         try:
             model.learn(total_timesteps=remaining, callback=monitor, reset_num_timesteps=False)
@@ -168,6 +170,7 @@ class CurriculumRunner:
             save_model_atomic(model, stage_dir / FINAL)
         header = header_for(stage.task, self.plan.vehicle, stage.ppo.activation, stage.ppo.bounded_mean)
         policy_from_state_dict(checkpoint_state_dict(stage_dir / FINAL), header).save(stage_dir / POLICY_FILE)
+        monitor.stop_clock()
         (stage_dir / CHECKPOINT).unlink(missing_ok=True)
         state.save(self.run_dir)
         self.tracker.metrics(
@@ -206,7 +209,10 @@ class CurriculumRunner:
             parent, {"total_timesteps": summary["total_timesteps"], "total_wall_clock_s": summary["total_wall_clock_s"]},
             summary["total_timesteps"],
         )  # fmt: skip
+        self.tracker.metrics(parent, _stage_metrics(state), summary["total_timesteps"])
         self.tracker.artifact(parent, self.run_dir / SUMMARY_FILE)
+        write_ecr_figure(self.plan.curriculum, state, self.run_dir / ECR_FIGURE)
+        self.tracker.artifact(parent, self.run_dir / ECR_FIGURE)
         if self.plan.evaluation is not None and policy is not None:
             self._evaluate_final(policy, parent, summary["total_timesteps"])
         self.tracker.finish(parent)
@@ -231,6 +237,32 @@ class CurriculumRunner:
             self.tracker.artifact(parent, path, "evaluation")
         overall = metrics["overall"]
         print(f"{name} evaluation ({final.sim.backend}): {overall['success_rate']:.1%} of {overall['trials']} met the spec")
+
+
+def _stage_metrics(state: RunState) -> dict[str, float]:
+    """Each stage's totals on the parent run, so one run's page shows the whole curriculum."""
+    values: dict[str, float] = {}
+    for s in state.stages:
+        values |= {f"{s.name}/timesteps": s.timesteps, f"{s.name}/wall_clock_s": s.wall_clock_s}
+        if s.final_ecr is not None:
+            values[f"{s.name}/final_ecr"] = s.final_ecr
+    return values
+
+
+def write_ecr_figure(curriculum: str, state: RunState, path: Path) -> None:
+    """The run's ECR against cumulative samples, stage ends marked (as ``compare`` draws it)."""
+    import pandas as pd
+
+    from quadcurr.reports.collect import Collected
+    from quadcurr.reports.compare import ecr_figure
+
+    base = {"run_id": state.parent_run_id or "run", "curriculum": curriculum}
+    stages = pd.DataFrame([base | {"stage_index": i, "stage": s.name, "end_step": s.start_timesteps + s.timesteps}
+                           for i, s in enumerate(state.stages)])  # fmt: skip
+    ecr = pd.DataFrame([base | {"stage": s.name, "step": s.start_timesteps + t, "ecr": e}
+                        for s in state.stages for t, e in s.ecr_history])  # fmt: skip
+    if not ecr.empty:
+        ecr_figure(Collected(stages, pd.DataFrame(), ecr), path)
 
 
 def train(cfg: DictConfig, run_dir: Path, tags: dict[str, str] | None = None) -> dict[str, Any]:
