@@ -11,6 +11,7 @@ defaults:
 
 seed: 0
 resume: null              # a train run directory: continue it where it stopped
+init_from: null           # an SB3 checkpoint (.zip) the first stage starts from, e.g. to fine-tune
 progress: true            # a progress bar per stage
 evaluation:              # the finished curriculum's policy is flown through a scenario
   enabled: true
@@ -22,12 +23,19 @@ mlflow:
   experiment: quadcurr
   enabled: true
 
-# Learning-side choices (LEARNING.md traps 3, 4, 6); the reward and the stages stay the paper's.
+# Learning-side choices (measured, see README "How the default learns"); the reward and the
+# stages stay the paper's.
 task:
   reward_scale: 0.01      # the learner sees R/100; ECR is logged unscaled
   observation:
     kind: heading         # target-relative, in the drone's heading frame
     clip_position: 0.3    # m
+  action:
+    scale: 0.2            # ±20 % RPM around hover (the paper's stack: ±5 %)
+  out_of_bounds: terminate  # truncation (bootstrapped) let PPO learn to leave the region
+  tilt_limit: terminate     # … and to tilt past 15°: the policy collapsed in Ω2 both ways
+ppo:
+  log_std_init: -1.4      # exploration noise e^-1.4 · 20 % ≈ 5 % RPM, the paper's scale
 
 hydra:
   job:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
@@ -106,7 +107,11 @@ def load_plan(cfg: DictConfig) -> TrainPlan:
     checkpoint_every = _int(cfg.get("budget") or {}, "checkpoint_every", "budget.checkpoint_every", 500_000)
     if checkpoint_every <= 0:
         raise ConfigError("budget.checkpoint_every", f"must be positive, got {checkpoint_every}")
+    init_from = cfg.get("init_from")
+    if init_from is not None and not Path(init_from).is_file():
+        raise ConfigError("init_from", f"no checkpoint at {init_from}")
     run = RunSettings(
+        init_from=None if init_from is None else str(init_from),
         seed=_int(cfg, "seed"),
         checkpoint_every=checkpoint_every,
         progress=bool(cfg.get("progress", True)),

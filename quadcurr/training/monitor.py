@@ -102,7 +102,12 @@ class StageMonitor(BaseCallback):
     def _on_training_start(self) -> None:
         spec = self.stage.stop.spec
         if spec is not None and spec.keep_best and self.record.best_score is None:
-            self.evaluate_now()  # the policy handed on competes for best too
+            # The policy handed on competes for best too; if it meets this stage's spec
+            # already, the stage has nothing left to learn.
+            result = self.evaluate_now()
+            self.log_metrics(result, self.model.num_timesteps)
+            if self.record.timesteps >= self.stage.stop.min_timesteps and result["eval/success_rate"] >= spec.success_rate:
+                self._finish("spec_reached")
         if self.plan.run.progress:
             from tqdm import tqdm
 

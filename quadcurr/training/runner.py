@@ -94,7 +94,7 @@ class CurriculumRunner:
 
     # stages -----------------------------------------------------------------------------
     def _run_stages(self, state: RunState) -> dict[str, Any]:
-        previous: Path | None = None
+        previous: Path | None = Path(self.plan.run.init_from) if self.plan.run.init_from else None
         for index, stage in enumerate(self.plan.stages):
             record = state.stages[index] if index < len(state.stages) else None
             stage_dir = self.run_dir / f"{index + 1}_{stage.name}"

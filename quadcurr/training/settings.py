@@ -116,3 +116,4 @@ class RunSettings:
     checkpoint_every: int = 500_000
     progress: bool = True
     tracking: TrackingSettings = field(default_factory=TrackingSettings)
+    init_from: str | None = None  # an SB3 checkpoint the first stage starts from (fine-tuning)

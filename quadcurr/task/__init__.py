@@ -1,0 +1,1 @@
+"""The stabilization task as an MDP: domains, reward, observation, actions, batched episodes."""
