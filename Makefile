@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install train test test-slow bench clean
+.PHONY: install train test test-slow bench ship-policy clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -24,6 +24,11 @@ test-slow: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/quadcurr bench --out runs/bench.json
+
+# RUN=<finished train run dir>: make its final policy the one shipped in quadcurr/pretrained/
+ship-policy: $(STAMP)
+	@test -n "$(RUN)" || { echo "usage: make ship-policy RUN=runs/train/<run dir>"; exit 2; }
+	$(BIN)/python -m quadcurr.pretrained.ship $(RUN)
 
 clean:
 	rm -rf $(VENV) *.egg-info

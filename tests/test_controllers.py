@@ -103,3 +103,17 @@ def test_pid_tracks_any_yaw_and_rejects_nan(vehicle) -> None:
     assert results["success"].all(), results
     with pytest.raises(ControllerInputError):
         pid(np.full(12, np.inf), (0.0, 0.0, 1.0, 0.0))
+
+
+def test_shipping_a_run_writes_policy_config_provenance_and_evaluation(smoke_run: Path, tmp_path: Path) -> None:
+    import json
+
+    from quadcurr.pretrained.ship import ship
+
+    ship(smoke_run, tmp_path, {"metrics.json": 3})
+    assert {p.name for p in tmp_path.iterdir()} >= {"policy.npz", "config.yaml", "summary.json", "provenance.json", "metrics.json"}
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    assert metrics["backend"] == "pybullet" and metrics["overall"]["trials"] == 3
+    provenance = json.loads((tmp_path / "provenance.json").read_text())
+    assert provenance["seed"] == 0 and provenance["trained_at_commit"]
+    np.testing.assert_array_equal(load_policy(tmp_path / "policy.npz").weights[0], load_policy(smoke_run).weights[0])

@@ -18,16 +18,19 @@ from typing import Any
 
 import torch
 from omegaconf import DictConfig, OmegaConf
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 
 from quadcurr.controllers.loading import POLICY_FILE, checkpoint_state_dict, header_for, policy_from_state_dict
 from quadcurr.envs.vec_env import QuadVecEnv
+from quadcurr.provenance import git_commit
+from quadcurr.training.critic_warmup import CriticWarmup
 from quadcurr.training.curriculum import Stage, TrainPlan, load_plan
 from quadcurr.training.monitor import StageMonitor, StageProgress
 from quadcurr.training.ppo import load_ppo, new_ppo
 from quadcurr.training.tracking import Tracker
 
 CONFIG_FILE, PROGRESS_FILE, SUMMARY_FILE = "config.yaml", "progress.json", "summary.json"
-ECR_FIGURE = "ecr.png"
+ECR_FIGURE, COMMIT_FILE = "ecr.png", "commit.txt"
 CHECKPOINT, FINAL, BEST = "checkpoint.zip", "final.zip", "best.zip"
 
 
@@ -122,7 +125,9 @@ class CurriculumRunner:
     def _start(self) -> RunState:
         self.run_dir.mkdir(parents=True, exist_ok=True)
         write_atomic(self.run_dir / CONFIG_FILE, OmegaConf.to_yaml(self.cfg, resolve=True))
-        parent = self.tracker.start(f"{self.plan.curriculum}_seed{self.plan.run.seed}", self.tags)
+        commit = git_commit()
+        write_atomic(self.run_dir / COMMIT_FILE, commit + "\n")
+        parent = self.tracker.start(f"{self.plan.curriculum}_seed{self.plan.run.seed}", self.tags | {"git_commit": commit})
         self.tracker.params(parent, OmegaConf.to_container(self.cfg, resolve=True))  # type: ignore[arg-type]
         self.tracker.artifact(parent, self.run_dir / CONFIG_FILE)
         state = RunState(parent, [], time.time())
@@ -155,9 +160,12 @@ class CurriculumRunner:
             save_model_atomic(model, stage_dir / BEST)
 
         monitor = StageMonitor(self.plan, stage, record, log_metrics, save_checkpoint, save_best, env.task.max_steps, started)
+        callbacks: list[BaseCallback] = [monitor]
+        if resume_from is not None and stage.ppo.critic_warmup > 0:
+            callbacks.append(CriticWarmup(stage.ppo.critic_warmup, record.timesteps))
         remaining = stage.stop.max_timesteps - record.timesteps
         try:
-            model.learn(total_timesteps=remaining, callback=monitor, reset_num_timesteps=False)
+            model.learn(total_timesteps=remaining, callback=CallbackList(callbacks), reset_num_timesteps=False)
         except KeyboardInterrupt:
             save_checkpoint()
             raise
