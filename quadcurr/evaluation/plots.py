@@ -53,20 +53,19 @@ def trajectories_3d(flights: Flights, rows: pd.DataFrame, path: Path) -> None:
     plt.close(fig)
 
 
-def states_over_time(flights: Flights, rows: pd.DataFrame, path: Path) -> None:
-    """The 12 states of every flight over time; the targets dashed."""
-    groups = _flight_groups(rows, len(flights.states))
+def _time_panels(flights: Flights, rows: pd.DataFrame, series: np.ndarray, labels: list[str], shape: tuple[int, int],
+                 refs: dict[int, np.ndarray], path: Path) -> None:  # fmt: skip
+    """One panel per ``series[..., k]`` ((N, T, K)), every flight in its group's colour; up to
+    20 reference curves per panel (``refs[k]``, (N, T)) dashed."""
+    groups = _flight_groups(rows, len(series))
     colors = _group_colors(groups)
-    fig, axes = plt.subplots(4, 3, figsize=(12, 10), sharex=True)
+    fig, axes = plt.subplots(*shape, figsize=(4 * shape[1] + 1, 2 * shape[0] + 1), sharex=True, squeeze=False)
     for k, ax in enumerate(axes.flat):
-        scale = np.degrees(1.0) if 3 <= k < 6 else 1.0
-        for i, s in enumerate(flights.states):
-            ax.plot(flights.t, s[:, k] * scale, color=colors[groups[i]], lw=0.6, alpha=0.8)
-        if k < 3 or k == 5:
-            ref = flights.targets[:, :, k if k < 3 else 3] * scale
-            for r in ref[: min(len(ref), 20)]:
-                ax.plot(flights.t, r, color="k", ls="--", lw=0.6)
-        ax.set_ylabel(f"{STATE_COLUMNS[k]} [{UNITS[k]}]")
+        for i, values in enumerate(series[:, :, k]):
+            ax.plot(flights.t, values, color=colors[groups[i]], lw=0.6, alpha=0.8)
+        for ref in refs.get(k, np.empty((0, len(flights.t))))[:20]:
+            ax.plot(flights.t, ref, color="k", ls="--", lw=0.6)
+        ax.set_ylabel(labels[k])
     for ax in axes[-1]:
         ax.set_xlabel("t [s]")
     fig.tight_layout()
@@ -74,18 +73,17 @@ def states_over_time(flights: Flights, rows: pd.DataFrame, path: Path) -> None:
     plt.close(fig)
 
 
+def states_over_time(flights: Flights, rows: pd.DataFrame, path: Path) -> None:
+    """The 12 states of every flight over time (angles in degrees); the targets dashed."""
+    scale = np.ones(12)
+    scale[3:6] = np.degrees(1.0)
+    refs = {k: flights.targets[:, :, k] for k in range(3)} | {5: np.degrees(flights.targets[:, :, 3])}
+    labels = [f"{name} [{unit}]" for name, unit in zip(STATE_COLUMNS, UNITS)]
+    _time_panels(flights, rows, flights.states * scale, labels, (4, 3), refs, path)
+
+
 def rpms_over_time(flights: Flights, rows: pd.DataFrame, path: Path) -> None:
-    groups = _flight_groups(rows, len(flights.states))
-    colors = _group_colors(groups)
-    fig, axes = plt.subplots(4, 1, figsize=(9, 8), sharex=True)
-    for m, ax in enumerate(axes):
-        for i, r in enumerate(flights.rpms):
-            ax.plot(flights.t, r[:, m], color=colors[groups[i]], lw=0.6, alpha=0.8)
-        ax.set_ylabel(f"motor {m} [RPM]")
-    axes[-1].set_xlabel("t [s]")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _time_panels(flights, rows, flights.rpms, [f"motor {m} [RPM]" for m in range(4)], (4, 1), {}, path)
 
 
 def inspection_3d(flights: Flights, rows: pd.DataFrame, path: Path) -> None:
