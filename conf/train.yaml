@@ -35,7 +35,9 @@ task:
   out_of_bounds: terminate  # truncation (bootstrapped) let PPO learn to leave the region
   tilt_limit: terminate     # … and to tilt past 15°: the policy collapsed in Ω2 both ways
 ppo:
-  log_std_init: -1.4      # exploration noise e^-1.4 · 20 % ≈ 5 % RPM, the paper's scale
+  # Exploration noise e^-2.3 · 20 % ≈ 2 % RPM. With −1.4 (≈ 5 %, the paper's) the noisy
+  # policy tipped past 15° so often after a handoff that Ω2 training collapsed (2 of 2 seeds).
+  log_std_init: -2.3
 
 hydra:
   job:

@@ -18,12 +18,10 @@ from typing import Any
 
 import torch
 from omegaconf import DictConfig, OmegaConf
-from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 
 from quadcurr.controllers.loading import POLICY_FILE, checkpoint_state_dict, header_for, policy_from_state_dict
 from quadcurr.envs.vec_env import QuadVecEnv
 from quadcurr.provenance import git_commit
-from quadcurr.training.critic_warmup import CriticWarmup
 from quadcurr.training.curriculum import Stage, TrainPlan, load_plan
 from quadcurr.training.monitor import StageMonitor, StageProgress
 from quadcurr.training.ppo import load_ppo, new_ppo
@@ -160,12 +158,9 @@ class CurriculumRunner:
             save_model_atomic(model, stage_dir / BEST)
 
         monitor = StageMonitor(self.plan, stage, record, log_metrics, save_checkpoint, save_best, env.task.max_steps, started)
-        callbacks: list[BaseCallback] = [monitor]
-        if resume_from is not None and stage.ppo.critic_warmup > 0:
-            callbacks.append(CriticWarmup(stage.ppo.critic_warmup, record.timesteps))
         remaining = stage.stop.max_timesteps - record.timesteps
         try:
-            model.learn(total_timesteps=remaining, callback=CallbackList(callbacks), reset_num_timesteps=False)
+            model.learn(total_timesteps=remaining, callback=monitor, reset_num_timesteps=False)
         except KeyboardInterrupt:
             save_checkpoint()
             raise

@@ -31,12 +31,8 @@ class PPOSettings:
     # learning (LEARNING.md trap 1); false gives SB3's stock MlpPolicy.
     bounded_mean: bool = True
     torch_threads: int = 1
-    # Timesteps at the start of a stage that continues a previous policy during which only
-    # the critic learns (quadcurr/training/critic_warmup.py); 0 = off.
-    critic_warmup: int = 0
 
     def __post_init__(self) -> None:
-        check(self.critic_warmup >= 0, "critic_warmup", f"must be non-negative, got {self.critic_warmup}")
         for name in ("n_envs", "n_steps", "batch_size", "n_epochs", "torch_threads"):
             check(getattr(self, name) >= 1, name, f"must be at least 1, got {getattr(self, name)}")
         check(self.learning_rate > 0, "learning_rate", f"must be positive, got {self.learning_rate}")
