@@ -32,12 +32,12 @@ task:
     clip_position: 0.3    # m
   action:
     scale: 0.2            # ±20 % RPM around hover (the paper's stack: ±5 %)
-  out_of_bounds: terminate  # truncation (bootstrapped) let PPO learn to leave the region
-  tilt_limit: terminate     # … and to tilt past 15°: the policy collapsed in Ω2 both ways
+  out_of_bounds: terminate  # as truncations (bootstrapped) PPO learned to leave the region …
+  tilt_limit: terminate     # … and to tilt past 15°; warm-up and Ω1 keep out_of_bounds: truncate
+  reward:
+    yaw_weight: 3.0       # Te = ‖Δp‖ + 3·|Δψ| (the paper: 1); with 1 the yaw error drifted past 2°
 ppo:
-  # Exploration noise e^-2.3 · 20 % ≈ 2 % RPM. With −1.4 (≈ 5 %, the paper's) the noisy
-  # policy tipped past 15° so often after a handoff that Ω2 training collapsed (2 of 2 seeds).
-  log_std_init: -2.3
+  log_std_init: -1.4      # exploration noise e^-1.4 · 20 % ≈ 5 % RPM
 
 hydra:
   job:

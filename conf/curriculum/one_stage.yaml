@@ -4,4 +4,4 @@ defaults:
 name: one_stage
 stages:
   omega3:
-    stop: {max_timesteps: 16_000_000}   # the three-stage curriculum's total default budget
+    stop: {max_timesteps: 10_000_000}   # ≥ what three_stage spends with its spec stops

@@ -12,6 +12,7 @@ clip_range: 0.2
 ent_coef: 0.0
 vf_coef: 0.5
 max_grad_norm: 0.5
+target_kl: null          # SB3's default: no KL early stop
 actor: [64, 64]
 critic: [64, 64]
 activation: tanh

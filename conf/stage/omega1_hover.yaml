@@ -1,6 +1,7 @@
 # Ω1 (paper §III): take off from the origin on the ground and hover at T = (0, 0, 1).
 domain:
   position: {shape: point, center: [0.0, 0.0, 0.0]}
-task: {}                 # overrides of the global task settings for this stage only
+task:                    # the global task with, for this stage only:
+  out_of_bounds: truncate  # measured: terminating here too left policies that Ω2 training broke                 # overrides of the global task settings for this stage only
 stop:
   max_timesteps: 3_000_000

@@ -19,6 +19,8 @@ from quadcurr.sim import make_simulator
 from quadcurr.training.curriculum import Stage, TrainPlan
 
 EVAL_SEED = 12345
+UPDATE_METRICS = ("train/approx_kl", "train/clip_fraction", "train/value_loss", "train/policy_gradient_loss",
+                  "train/entropy_loss", "train/std", "train/explained_variance")  # fmt: skip
 
 
 @dataclass
@@ -145,6 +147,7 @@ class StageMonitor(BaseCallback):
                 "truncation_rate": float(np.mean(lengths < self.max_episode_steps)),
             }
             self._returns, self._lengths = [], []
+        metrics |= self._last_update()
         self._check_stop(metrics)
         self.log_metrics(metrics, self.model.num_timesteps)
         if self.record.timesteps - self.record.last_checkpoint_at >= self.plan.run.checkpoint_every:
@@ -153,6 +156,12 @@ class StageMonitor(BaseCallback):
         if self._bar is not None:
             self._bar.update(self.record.timesteps - self._bar.n)
             self._bar.set_postfix(ecr=f"{metrics.get('ecr', float('nan')):.0f}", refresh=False)
+
+    def _last_update(self) -> dict[str, float]:
+        """SB3's statistics of the latest PPO update (KL, clip fraction, losses, noise std):
+        they are recorded after its log dump, so at rollout end they are the previous update's."""
+        values = self.model.logger.name_to_value
+        return {key: float(values[key]) for key in UPDATE_METRICS if key in values}
 
     def _on_training_end(self) -> None:
         if self._bar is not None:

@@ -30,6 +30,7 @@ def _hyperparameters(s: PPOSettings) -> dict[str, Any]:
         "ent_coef": s.ent_coef,
         "vf_coef": s.vf_coef,
         "max_grad_norm": s.max_grad_norm,
+        "target_kl": s.target_kl,
     }
 
 

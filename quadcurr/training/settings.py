@@ -23,6 +23,7 @@ class PPOSettings:
     ent_coef: float = 0.0
     vf_coef: float = 0.5
     max_grad_norm: float = 0.5
+    target_kl: float | None = None  # stop an update's epochs once the approximate KL exceeds 1.5× this
     actor: tuple[int, ...] = (64, 64)
     critic: tuple[int, ...] = (64, 64)
     activation: Literal["tanh", "relu"] = "tanh"
@@ -35,6 +36,7 @@ class PPOSettings:
     def __post_init__(self) -> None:
         for name in ("n_envs", "n_steps", "batch_size", "n_epochs", "torch_threads"):
             check(getattr(self, name) >= 1, name, f"must be at least 1, got {getattr(self, name)}")
+        check(self.target_kl is None or self.target_kl > 0, "target_kl", f"must be positive or null, got {self.target_kl}")
         check(self.learning_rate > 0, "learning_rate", f"must be positive, got {self.learning_rate}")
         check(0 < self.gamma <= 1, "gamma", f"must lie in (0, 1], got {self.gamma}")
         check(0 <= self.gae_lambda <= 1, "gae_lambda", f"must lie in [0, 1], got {self.gae_lambda}")
