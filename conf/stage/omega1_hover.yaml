@@ -2,6 +2,6 @@
 domain:
   position: {shape: point, center: [0.0, 0.0, 0.0]}
 task:                    # the global task with, for this stage only:
-  out_of_bounds: truncate  # measured: terminating here too left policies that Ω2 training broke                 # overrides of the global task settings for this stage only
+  out_of_bounds: truncate  # measured: terminating here too left policies that Ω2 training broke
 stop:
   max_timesteps: 3_000_000
