@@ -135,3 +135,17 @@ def test_pid_recovers_from_pushes(vehicle) -> None:
     np.testing.assert_allclose(speed_after, 0.01 / vehicle.mass, rtol=0.02)
     rows = score_segments(flights, plan.segments)
     assert rows["success"].all() and (rows["settling_time_s"] > 0).all()
+
+
+def test_shipped_policy_reproduces_its_own_metrics(tmp_path: Path) -> None:
+    from quadcurr.controllers.loading import SHIPPED_POLICY
+
+    shipped = json.loads((SHIPPED_POLICY.parent / "metrics.json").read_text())
+    result = evaluate(tmp_path, "trials=30", "seed=0")  # no policy=: the shipped one
+    assert result.returncode == 0, result.stderr
+    fresh = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert fresh["policy"] == "shipped" and fresh["backend"] == "pybullet"
+    assert fresh["overall"] == pytest.approx(shipped["overall"])
+    for region, summary in shipped["regions"].items():
+        assert fresh["regions"][region] == pytest.approx(summary)
+    assert fresh["overall"]["success_rate"] >= 29 / 30

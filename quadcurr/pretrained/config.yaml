@@ -1,0 +1,246 @@
+vehicle:
+  name: cf2x
+  mass: 0.027
+  arm: 0.03973
+  prop_radius: 0.0231348
+  inertia:
+  - 1.395e-05
+  - 1.436e-05
+  - 2.173e-05
+  kf: 3.16e-10
+  km: 7.94e-12
+  gravity: 9.8
+  thrust_to_weight: 2.25
+  motors:
+  - x: 0.028
+    'y': -0.028
+    spin: -1
+  - x: -0.028
+    'y': -0.028
+    spin: 1
+  - x: -0.028
+    'y': 0.028
+    spin: -1
+  - x: 0.028
+    'y': 0.028
+    spin: 1
+  collision_box:
+  - 0.08
+  - 0.08
+  - 0.025
+sim:
+  backend: vector
+  physics_hz: 240
+  control_hz: 30
+  damping: 0.04
+  ground: true
+task:
+  target:
+    position:
+    - 0.0
+    - 0.0
+    - 1.0
+    yaw_deg: 0.0
+  episode_s: 5.0
+  max_tilt_deg: 15.0
+  out_of_bounds: terminate
+  tilt_limit: terminate
+  reward_scale: 0.01
+  action:
+    scale: 0.2
+  observation:
+    kind: heading
+    clip_position: 0.3
+  reward:
+    constant: 25.0
+    target_weight: 20.0
+    exploration_weight: 100.0
+    stability_weight: 20.0
+    angular_rate_weight: 18.0
+    yaw_weight: 3.0
+    exploration_away: 1.0
+    exploration_inside: -0.2
+    stability_bonus: 2.0
+    delta_r: 0.025
+    delta_h: 0.025
+    height_bound: start
+    delta_p: 0.025
+    delta_a: 0.001
+    angular_rate_term: delta
+ppo:
+  n_envs: 256
+  n_steps: 64
+  batch_size: 8192
+  n_epochs: 10
+  learning_rate: 0.0003
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  target_kl: null
+  actor:
+  - 64
+  - 64
+  critic:
+  - 64
+  - 64
+  activation: tanh
+  log_std_init: -1.4
+  bounded_mean: true
+  torch_threads: 1
+curriculum:
+  stages:
+    warmup:
+      domain:
+        position:
+          shape: cylinder
+          center:
+          - 0.0
+          - 0.0
+          - 1.0
+          radius: 0.1
+          height: 0.2
+      task:
+        out_of_bounds: truncate
+      stop:
+        max_timesteps: 2500000
+      enabled: true
+    omega1:
+      domain:
+        position:
+          shape: point
+          center:
+          - 0.0
+          - 0.0
+          - 0.0
+      task:
+        out_of_bounds: truncate
+      stop:
+        max_timesteps: 3000000
+    omega2:
+      domain:
+        position:
+          shape: cylinder
+          center:
+          - 0.0
+          - 0.0
+          - 1.0
+          radius: 2.0
+          height: 2.0
+        roll_deg:
+        - -15.0
+        - 15.0
+        pitch_deg:
+        - -15.0
+        - 15.0
+        yaw_deg:
+        - -180.0
+        - 180.0
+      task: {}
+      stop:
+        max_timesteps: 5000000
+    omega3:
+      domain:
+        position:
+          shape: cylinder
+          center:
+          - 0.0
+          - 0.0
+          - 1.0
+          radius: 2.0
+          height: 2.0
+        roll_deg:
+        - -15.0
+        - 15.0
+        pitch_deg:
+        - -15.0
+        - 15.0
+        yaw_deg:
+        - -180.0
+        - 180.0
+        linear_velocity:
+        - -1.0
+        - 1.0
+        angular_velocity:
+        - -1.0
+        - 1.0
+      task: {}
+      stop:
+        max_timesteps: 8000000
+  name: three_stage
+  warmup: true
+evaluation:
+  scenario:
+    name: robust
+    trials: 30
+    seconds: 8.0
+    target:
+      position:
+      - 0.0
+      - 0.0
+      - 1.0
+      yaw_deg: 0.0
+    regions:
+      A:
+        shape: cylinder
+        center:
+        - 0.0
+        - 0.0
+        - 1.0
+        radius: 1.5
+        height: 1.5
+      B:
+        shape: annulus
+        center:
+        - 0.0
+        - 0.0
+        - 1.0
+        inner_radius: 1.5
+        radius: 2.0
+        height: 2.0
+      C:
+        shape: cylinder
+        center:
+        - 0.0
+        - 0.0
+        - 1.0
+        radius: 2.0
+        height: 2.0
+    start:
+      roll_deg:
+      - -15.0
+      - 15.0
+      pitch_deg:
+      - -15.0
+      - 15.0
+      yaw_deg:
+      - -180.0
+      - 180.0
+      linear_velocity:
+      - -1.0
+      - 1.0
+      angular_velocity:
+      - -1.0
+      - 1.0
+  enabled: true
+  trials: 30
+  backend: pybullet
+  workers: 2
+seed: 0
+resume: null
+init_from: null
+progress: false
+mlflow:
+  tracking_uri: null
+  experiment: quadcurr
+  enabled: true
+budget:
+  stop:
+    spec:
+      every: 250000
+      trials: 128
+      success_rate: 0.98
+      keep_best: true
+  checkpoint_every: 500000
