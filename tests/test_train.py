@@ -175,3 +175,30 @@ def test_short_real_training_raises_the_ecr(composer, tmp_path: Path) -> None:
     history = progress["stages"][0]["ecr_history"]
     untrained, trained = history[0][1], np.mean([ecr for _, ecr in history[-3:]])
     assert trained > 1500 and trained > 5 * untrained, (untrained, trained)
+
+
+def test_a_stage_hands_on_its_best_evaluated_policy(composer, tmp_path: Path, monkeypatch) -> None:
+    """keep_best: the final checkpoint is the policy that scored best, not the last one."""
+    from quadcurr.controllers.loading import load_policy
+    from quadcurr.training import monitor
+
+    scores = iter([0.2, 0.9, 0.3, 0.1, 0.0, 0.0, 0.0, 0.0])
+    seen: list[list[np.ndarray]] = []
+
+    def scripted(plan, stage, policy):  # type: ignore[no-untyped-def]
+        seen.append([w.copy() for w in policy.weights])
+        return {"eval/success_rate": next(scores), "eval/pos_error_m_median": 0.1, "eval/yaw_error_deg_median": 1.0}
+
+    monkeypatch.setattr(monitor, "spec_success_rate", scripted)
+    cfg = smoke_cfg(
+        composer, tmp_path, "curriculum=one_stage", "mlflow.enabled=false", "evaluation.enabled=false",
+        "budget.stop.max_timesteps=8192", "+budget.stop.spec={every:2048,trials:4,success_rate:1.0}",
+    )  # fmt: skip
+    train(cfg, tmp_path / "run")
+    assert len(seen) >= 4
+    final = load_policy(tmp_path / "run" / "1_omega3" / "final.zip")
+    for expected, got in zip(seen[1], final.weights):
+        np.testing.assert_array_equal(expected, got)
+    assert not any(np.array_equal(seen[1][0], later[0]) for later in seen[2:]), "training went on after the best"
+    progress = json.loads((tmp_path / "run" / "progress.json").read_text())
+    assert progress["stages"][0]["best_score"][0] == 0.9

@@ -156,6 +156,7 @@ class CurriculumRunner:
 
         def save_best() -> None:
             save_model_atomic(model, stage_dir / BEST)
+            state.save(self.run_dir)  # best.zip and the best score it goes with, together
 
         monitor = StageMonitor(self.plan, stage, record, log_metrics, save_checkpoint, save_best, env.task.max_steps, started)
         remaining = stage.stop.max_timesteps - record.timesteps
@@ -168,7 +169,10 @@ class CurriculumRunner:
         record.stop_reason = record.stop_reason or "max_timesteps"
         if stage.stop.spec is not None and stage.stop.spec.keep_best:
             monitor.evaluate_now()  # the last policy competes too
-            os.replace(stage_dir / BEST, stage_dir / FINAL)
+            if (stage_dir / BEST).exists():
+                os.replace(stage_dir / BEST, stage_dir / FINAL)
+            elif not (stage_dir / FINAL).exists():  # (a finish interrupted after the move keeps it)
+                save_model_atomic(model, stage_dir / FINAL)
         else:
             save_model_atomic(model, stage_dir / FINAL)
         header = header_for(stage.task, self.plan.vehicle, stage.ppo.activation, stage.ppo.bounded_mean)
