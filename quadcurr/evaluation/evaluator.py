@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pandas as pd
 from omegaconf import DictConfig
 
 from quadcurr.configtools import build, to_plain
@@ -95,7 +96,7 @@ def check_positive(value: Any, key: str) -> int:
     return value
 
 
-def _fly(request: EvaluationRequest) -> tuple[Flights, Any]:
+def _fly(request: EvaluationRequest) -> tuple[Flights, pd.DataFrame]:
     plan = request.scenario.plan(request.seed, request.sim.dt, request.vehicle.mass)
     bar = None
     if request.progress:
