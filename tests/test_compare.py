@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -37,6 +38,10 @@ def test_compare_tabulates_seeds_of_each_curriculum(tmp_path: Path) -> None:
     assert total["seeds"] == 2 and total["samples_mean"] == pytest.approx(4 * 4096, rel=0.5)
     assert 0.0 <= total["robust_success_rate_mean"] <= 1.0
     assert "| three_stage | total | 2 |" in (tmp_path / "cmp" / "table.md").read_text()
+    successes = [json.loads((tmp_path / f"run{seed}" / "evaluation" / "metrics.json").read_text())["overall"]["success_rate"]
+                 for seed in (0, 1)]  # fmt: skip
+    assert total["robust_success_rate_mean"] == pytest.approx(sum(successes) / 2)
+    assert total["seeds_meeting_spec"] == sum(s >= 0.95 for s in successes)
     assert (tmp_path / "cmp" / "ecr.png").stat().st_size > 10_000
 
     nothing = cli("compare", f"mlflow.tracking_uri={uri}", "sweep=no-such-sweep", f"hydra.run.dir={tmp_path}/none")

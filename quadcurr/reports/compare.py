@@ -11,6 +11,7 @@ from scipy import stats
 from quadcurr.reports.collect import Collected
 
 TOTAL = "total"
+SPEC_SUCCESS = 0.95  # a seed "meets the spec" when ≥ 95 % of its robust trials do (issue 5's bar)
 
 
 def mean_ci(values: pd.Series) -> tuple[float, float, int]:
@@ -36,7 +37,9 @@ def table(data: Collected) -> pd.DataFrame:
             rows.append(_row(curriculum, stage, s["timesteps"], s["wall_clock_s"], s["final_ecr"], None))
         per_run = stages.groupby("run_id").agg(timesteps=("timesteps", "sum"), wall_clock_s=("wall_clock_s", "sum"))
         last = stages.sort_values("stage_index").groupby("run_id").tail(1).set_index("run_id")["final_ecr"]
-        rows.append(_row(curriculum, TOTAL, per_run["timesteps"], per_run["wall_clock_s"], last, runs["robust_success_rate"]))
+        total = _row(curriculum, TOTAL, per_run["timesteps"], per_run["wall_clock_s"], last, runs["robust_success_rate"])
+        total["seeds_meeting_spec"] = int((runs["robust_success_rate"] >= SPEC_SUCCESS).sum())
+        rows.append(total)
     return pd.DataFrame(rows)
 
 
@@ -59,21 +62,22 @@ def _pm(mean: float, half: float, fmt: str) -> str:
 def markdown(t: pd.DataFrame) -> str:
     """Table II as Markdown: samples in millions, wall-clock in minutes."""
     lines = [
-        "| curriculum | stage | seeds | samples [M] | wall-clock [min] | final ECR | robust success |",
-        "|---|---|---|---|---|---|---|",
+        "| curriculum | stage | seeds | samples [M] | wall-clock [min] | final ECR | robust success | seeds ≥ 95 % |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for r in t.itertuples():
         lines.append(
             f"| {r.curriculum} | {r.stage} | {r.seeds} | {_pm(r.samples_mean / 1e6, r.samples_ci95 / 1e6, '.2f')} "
             f"| {_pm(r.wall_clock_s_mean / 60, r.wall_clock_s_ci95 / 60, '.1f')} | {_pm(r.final_ecr_mean, r.final_ecr_ci95, '.0f')} "
-            f"| {_pm(r.robust_success_rate_mean * 100, r.robust_success_rate_ci95 * 100, '.0f')}{'' if np.isnan(r.robust_success_rate_mean) else ' %'} |"
+            f"| {_pm(r.robust_success_rate_mean * 100, r.robust_success_rate_ci95 * 100, '.0f')}{'' if np.isnan(r.robust_success_rate_mean) else ' %'} "
+            f"| {'' if r.stage != TOTAL else f'{int(r.seeds_meeting_spec)} / {r.seeds}'} |"
         )
     return "\n".join(lines) + "\n"
 
 
 def ecr_figure(data: Collected, path: Path, points: int = 200) -> None:
-    """Mean ECR vs cumulative samples per curriculum (band: 95 % CI over seeds), with the
-    mean stage boundaries as dotted lines in the curriculum's colour."""
+    """ECR against cumulative samples: every run thin, the mean over seeds bold (band: 95 % CI)
+    where all seeds have data, each run's stage ends as dotted lines, one colour a curriculum."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -83,17 +87,20 @@ def ecr_figure(data: Collected, path: Path, points: int = 200) -> None:
     cmap = plt.get_cmap("tab10")
     for i, (curriculum, curves) in enumerate(data.ecr.groupby("curriculum", sort=True)):
         color = cmap(i % 10)
-        grid = np.linspace(0, curves.groupby("run_id")["step"].max().min(), points)
-        per_run = np.array([np.interp(grid, c["step"], c["ecr"]) for _, c in curves.sort_values("step").groupby("run_id")])
+        runs = [c.sort_values("step") for _, c in curves.groupby("run_id")]
+        for run in runs:
+            ax.plot(run["step"] / 1e6, run["ecr"], color=color, lw=0.6, alpha=0.35)
+        grid = np.linspace(0, min(r["step"].max() for r in runs), points)
+        per_run = np.array([np.interp(grid, r["step"], r["ecr"]) for r in runs])
         mean = per_run.mean(axis=0)
-        ax.plot(grid / 1e6, mean, color=color, label=f"{curriculum} (n={len(per_run)})")
-        if len(per_run) > 1:
-            half = stats.t.ppf(0.975, len(per_run) - 1) * per_run.std(axis=0, ddof=1) / np.sqrt(len(per_run))
-            ax.fill_between(grid / 1e6, mean - half, mean + half, color=color, alpha=0.2)
-        stages = data.stages[data.stages["curriculum"] == curriculum]
-        for _, ends in stages.groupby("stage_index")["end_step"]:
-            ax.axvline(ends.mean() / 1e6, color=color, ls=":", lw=1)
-    ax.set(xlabel="samples [M]", ylabel="ECR (mean episode return)", title="ECR per curriculum; dotted: stage ends")
+        ax.plot(grid / 1e6, mean, color=color, lw=1.8, label=f"{curriculum} (n={len(runs)})")
+        if len(runs) > 1:
+            half = stats.t.ppf(0.975, len(runs) - 1) * per_run.std(axis=0, ddof=1) / np.sqrt(len(runs))
+            ax.fill_between(grid / 1e6, mean - half, mean + half, color=color, alpha=0.15)
+        ends = data.stages.loc[data.stages["curriculum"] == curriculum, "end_step"].dropna()
+        for end in ends:
+            ax.axvline(end / 1e6, color=color, ls=":", lw=0.8, alpha=0.5)
+    ax.set(xlabel="samples [M]", ylabel="ECR (mean episode return)", title="ECR per curriculum; dotted: each run's stage ends")
     ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=120)
