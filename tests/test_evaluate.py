@@ -149,3 +149,13 @@ def test_shipped_policy_reproduces_its_own_metrics(tmp_path: Path) -> None:
     for region, summary in shipped["regions"].items():
         assert fresh["regions"][region] == pytest.approx(summary)
     assert fresh["overall"]["success_rate"] >= 29 / 30
+
+
+def test_shipped_policy_flies_the_inspection_mission_at_any_yaw(tmp_path: Path) -> None:
+    result = evaluate(tmp_path, "scenario=inspection", "backend=vector")
+    assert result.returncode == 0, result.stderr
+    rows = pd.read_csv(tmp_path / "out" / "trials.csv")
+    assert len(rows) == 10 and rows["success"].all(), rows[["group", "settling_time_s", "pos_error_m", "yaw_error_deg"]]
+    # the mission asks for yaws far outside the paper's ±25°
+    data = np.load(tmp_path / "out" / "trajectories.npz")
+    assert np.degrees(np.abs(data["targets"][0, :, 3])).max() > 150
