@@ -140,10 +140,6 @@ class InspectionScenario:
         named = [dataclasses.replace(w, label=w.label or f"wp{i + 1}") for i, w in enumerate(self.waypoints)]
         return named + (self.wall.waypoints() if self.wall else [])
 
-    @property
-    def seconds(self) -> float:
-        return sum(w.hold_s for w in self.all_waypoints())
-
     def plan(self, seed: int, dt: float, mass: float) -> FlightPlan:
         waypoints = self.all_waypoints()
         bounds = np.cumsum([0] + [_steps(w.hold_s, dt) for w in waypoints])
