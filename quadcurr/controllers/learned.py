@@ -20,7 +20,7 @@ import numpy as np
 from quadcurr.configtools import build
 from quadcurr.controllers.inputs import as_batch, batch_targets
 from quadcurr.errors import PolicyLoadError
-from quadcurr.task.actions import ActionSettings
+from quadcurr.task.actions import ActionSettings, actions_to_rpm
 from quadcurr.task.observation import ObservationSettings, observe
 
 FORMAT_VERSION = 1
@@ -77,9 +77,8 @@ class LearnedPolicy:
         batch, single = as_batch(states, 12, "state")
         targets = batch_targets(self.header.default_target if target is None else target, len(batch))
         obs = observe(batch, targets, self.header.observation)
-        a = self.actions(obs)
-        scale = self.header.action.scale
-        rpm = np.clip(self.header.hover_rpm * (1.0 + scale * a), 0.0, self.header.max_rpm)
+        h = self.header
+        rpm = actions_to_rpm(self.actions(obs), h.hover_rpm, h.max_rpm, h.action)
         return rpm[0] if single else rpm
 
     def save(self, path: Path) -> None:

@@ -7,7 +7,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from quadcurr.configtools import check
-from quadcurr.vehicle import Vehicle
 
 
 @dataclass(frozen=True)
@@ -20,8 +19,9 @@ class ActionSettings:
         check(0 < self.scale <= 1, "scale", f"must lie in (0, 1], got {self.scale}")
 
 
-def actions_to_rpm(actions: np.ndarray, vehicle: Vehicle, settings: ActionSettings) -> np.ndarray:
-    """(N, 4) actions, clipped to [−1, 1], as RPMs within [0, max_rpm]."""
+def actions_to_rpm(actions: np.ndarray, hover_rpm: float, max_rpm: float, settings: ActionSettings) -> np.ndarray:
+    """(N, 4) actions, clipped to [−1, 1], as RPMs within [0, max_rpm]. Training and the
+    deployed policy (which carries hover and max RPM in its header) both map through here."""
     a = np.clip(np.asarray(actions, dtype=np.float64), -1.0, 1.0)
-    return np.clip(vehicle.hover_rpm * (1.0 + settings.scale * a), 0.0, vehicle.max_rpm)
+    return np.clip(hover_rpm * (1.0 + settings.scale * a), 0.0, max_rpm)
 

@@ -94,7 +94,7 @@ class StabilizationTask:
         return observe(current, tgt, self.settings.observation)
 
     def step(self, actions: np.ndarray) -> StepResult:
-        rpm = actions_to_rpm(actions, self.vehicle, self.settings.action)
+        rpm = actions_to_rpm(actions, self.vehicle.hover_rpm, self.vehicle.max_rpm, self.settings.action)
         self.sim.step(rpm)
         states = self.sim.states()
         terms = compute_reward(
