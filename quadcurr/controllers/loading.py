@@ -111,5 +111,4 @@ def _from_checkpoint(path: Path) -> LearnedPolicy:
     if stage_folder not in folders:
         raise PolicyLoadError(f"{path}: folder {stage_folder} is not a stage of {config}")
     stage = folders[stage_folder]
-    header = header_for(stage.task, plan.vehicle, stage.ppo.activation, stage.ppo.bounded_mean)
-    return policy_from_state_dict(state_dict, header)
+    return policy_from_state_dict(state_dict, stage.policy_header(plan.vehicle))

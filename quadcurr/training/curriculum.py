@@ -16,6 +16,8 @@ from omegaconf import DictConfig, OmegaConf
 
 from quadcurr.config import load_environment
 from quadcurr.configtools import build, to_plain
+from quadcurr.controllers.learned import PolicyHeader
+from quadcurr.controllers.loading import header_for
 from quadcurr.errors import ConfigError
 from quadcurr.evaluation.scenarios import Scenario, load_scenario
 from quadcurr.sim.base import SimSettings
@@ -34,6 +36,10 @@ class Stage:
     task: TaskSettings
     ppo: PPOSettings
     stop: StopSettings
+
+    def policy_header(self, vehicle: Vehicle) -> PolicyHeader:
+        """How this stage's policy observes and acts, for the controller exported from it."""
+        return header_for(self.task, vehicle, self.ppo.activation, self.ppo.bounded_mean)
 
 
 @dataclass(frozen=True)

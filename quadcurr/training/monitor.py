@@ -12,7 +12,7 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
 from quadcurr.controllers.learned import LearnedPolicy
-from quadcurr.controllers.loading import header_for, policy_from_state_dict
+from quadcurr.controllers.loading import policy_from_state_dict
 from quadcurr.evaluation.metrics import trial_metrics
 from quadcurr.evaluation.rollout import fly
 from quadcurr.sim import make_simulator
@@ -72,8 +72,7 @@ def spec_success_rate(plan: TrainPlan, stage: Stage, policy: LearnedPolicy) -> d
 
 def current_policy(model: Any, plan: TrainPlan, stage: Stage) -> LearnedPolicy:
     """The learner's deterministic policy right now, as the controller users deploy."""
-    header = header_for(stage.task, plan.vehicle, stage.ppo.activation, stage.ppo.bounded_mean)
-    return policy_from_state_dict(model.policy.state_dict(), header)
+    return policy_from_state_dict(model.policy.state_dict(), stage.policy_header(plan.vehicle))
 
 
 class StageMonitor(BaseCallback):

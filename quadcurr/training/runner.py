@@ -19,7 +19,7 @@ from typing import Any
 import torch
 from omegaconf import DictConfig, OmegaConf
 
-from quadcurr.controllers.loading import POLICY_FILE, checkpoint_state_dict, header_for, policy_from_state_dict
+from quadcurr.controllers.loading import POLICY_FILE, checkpoint_state_dict, policy_from_state_dict
 from quadcurr.envs.vec_env import QuadVecEnv
 from quadcurr.provenance import git_commit
 from quadcurr.training.curriculum import Stage, TrainPlan, load_plan
@@ -175,8 +175,8 @@ class CurriculumRunner:
                 save_model_atomic(model, stage_dir / FINAL)
         else:
             save_model_atomic(model, stage_dir / FINAL)
-        header = header_for(stage.task, self.plan.vehicle, stage.ppo.activation, stage.ppo.bounded_mean)
-        policy_from_state_dict(checkpoint_state_dict(stage_dir / FINAL), header).save(stage_dir / POLICY_FILE)
+        final = policy_from_state_dict(checkpoint_state_dict(stage_dir / FINAL), stage.policy_header(self.plan.vehicle))
+        final.save(stage_dir / POLICY_FILE)
         monitor.stop_clock()
         (stage_dir / CHECKPOINT).unlink(missing_ok=True)
         state.save(self.run_dir)
