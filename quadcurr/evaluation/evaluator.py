@@ -125,8 +125,8 @@ def _training_run_id(policy_source: str | None) -> str | None:
 
 def evaluate(request: EvaluationRequest, out_dir: Path) -> dict[str, Any]:
     """Fly, score, write the files and plots, and log them as an MLflow run of their own."""
-    metrics, figures = write_evaluation(request, out_dir)
-    _log(request, metrics, out_dir, figures)
+    metrics, files = write_evaluation(request, out_dir)
+    _log(request, metrics, files)
     return metrics
 
 
@@ -138,10 +138,9 @@ def flat_metrics(metrics: dict[str, Any], group_key: str, prefix: str = "") -> d
     return values
 
 
-def write_evaluation(request: EvaluationRequest, out_dir: Path) -> tuple[dict[str, Any], list[Path]]:
-    """Fly and score ``request``; write metrics.json, trials.csv, trajectories.npz, plots."""
+def score_evaluation(request: EvaluationRequest) -> tuple[Flights, pd.DataFrame, dict[str, Any]]:
+    """Fly and score ``request``: the flights, one row per scored segment, and metrics.json."""
     flights, rows = _fly(request)
-    out_dir.mkdir(parents=True, exist_ok=True)
     policy = request.policy_source
     if policy is None and isinstance(request.controller, LearnedPolicy):
         policy = "shipped"
@@ -154,17 +153,25 @@ def write_evaluation(request: EvaluationRequest, out_dir: Path) -> tuple[dict[st
         "overall": summarize(rows),
         request.scenario.group_key: summarize_groups(rows),
     }
+    return flights, rows, metrics
+
+
+def write_evaluation(request: EvaluationRequest, out_dir: Path) -> tuple[dict[str, Any], list[Path]]:
+    """Fly and score ``request``; write metrics.json, trials.csv, trajectories.npz and plots.
+    Returns the metrics and the files worth logging (all but the trajectories)."""
+    flights, rows, metrics = score_evaluation(request)
+    out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2))
     rows.to_csv(out_dir / "trials.csv", index=False)
     np.savez_compressed(out_dir / "trajectories.npz", t=flights.t, states=flights.states, rpms=flights.rpms, targets=flights.targets)
-    figures = []
+    logged = [out_dir / "metrics.json", out_dir / "trials.csv"]
     for name, draw in PLOTS[request.scenario.name]:
         draw(flights, rows, out_dir / name)
-        figures.append(out_dir / name)
-    return metrics, figures
+        logged.append(out_dir / name)
+    return metrics, logged
 
 
-def _log(request: EvaluationRequest, metrics: dict[str, Any], out_dir: Path, figures: list[Path]) -> None:
+def _log(request: EvaluationRequest, metrics: dict[str, Any], files: list[Path]) -> None:
     tracker = Tracker(request.tracking)
     tags = {"kind": "evaluation", "scenario": request.scenario.name, "controller": request.controller.name,
             "backend": request.sim.backend, "policy": str(metrics["policy"])}  # fmt: skip
@@ -174,6 +181,6 @@ def _log(request: EvaluationRequest, metrics: dict[str, Any], out_dir: Path, fig
     run = tracker.start(f"evaluate_{request.scenario.name}_{request.controller.name}", tags)
     tracker.params(run, {"trials": request.scenario.trials, "seed": request.seed})
     tracker.metrics(run, flat_metrics(metrics, request.scenario.group_key), 0)
-    for path in [out_dir / "metrics.json", out_dir / "trials.csv", *figures]:
+    for path in files:
         tracker.artifact(run, path)
     tracker.finish(run)

@@ -8,11 +8,10 @@ from __future__ import annotations
 import json
 import shutil
 import sys
-import tempfile
 from pathlib import Path
 
 from quadcurr.controllers.loading import POLICY_FILE, SHIPPED_POLICY, load_policy
-from quadcurr.evaluation.evaluator import EvaluationRequest, write_evaluation
+from quadcurr.evaluation.evaluator import EvaluationRequest, score_evaluation
 from quadcurr.evaluation.scenarios import load_scenario
 from quadcurr.provenance import git_commit
 from quadcurr.sim import SimSettings
@@ -37,15 +36,14 @@ def ship(run_dir: Path, dest: Path = HERE, evaluations: dict[str, int] = EVALUAT
 
     from omegaconf import OmegaConf
 
-    scenario_file = str(files("quadcurr.conf") / "scenario" / "robust.yaml")
-
+    robust = OmegaConf.load(str(files("quadcurr.conf") / "scenario" / "robust.yaml"))
+    shipped = load_policy(dest / POLICY_FILE)  # evaluate the file that ships, as users load it
     for name, trials in evaluations.items():
         request = EvaluationRequest(
-            load_scenario(OmegaConf.load(scenario_file), "scenario", trials), load_policy(dest / POLICY_FILE),
-            None, Vehicle(), SimSettings(backend="pybullet"), 0, 2, True, TrackingSettings(enabled=False),
+            load_scenario(robust, "scenario", trials), shipped, None, Vehicle(), SimSettings(backend="pybullet"),
+            0, 2, True, TrackingSettings(enabled=False),
         )  # fmt: skip
-        with tempfile.TemporaryDirectory() as tmp:
-            metrics, _ = write_evaluation(request, Path(tmp))
+        _, _, metrics = score_evaluation(request)
         (dest / name).write_text(json.dumps(metrics, indent=2) + "\n")
         print(f"{name}: {metrics['overall']['success_rate']:.1%} of {trials} met the spec")
 

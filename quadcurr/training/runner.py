@@ -236,11 +236,10 @@ class CurriculumRunner:
             final.scenario, load_policy(policy), str(policy), self.plan.vehicle, final.sim, self.plan.run.seed,
             final.workers, self.plan.run.progress, self.plan.run.tracking,
         )  # fmt: skip
-        out = self.run_dir / "evaluation"
-        metrics, figures = write_evaluation(request, out)
+        metrics, files = write_evaluation(request, self.run_dir / "evaluation")
         name = final.scenario.name
         self.tracker.metrics(parent, flat_metrics(metrics, final.scenario.group_key, f"{name}/"), step)
-        for path in [out / "metrics.json", out / "trials.csv", *figures]:
+        for path in files:
             self.tracker.artifact(parent, path, "evaluation")
         overall = metrics["overall"]
         print(f"{name} evaluation ({final.sim.backend}): {overall['success_rate']:.1%} of {overall['trials']} met the spec")
