@@ -15,7 +15,8 @@ from typing import Any, ClassVar, Literal
 
 import numpy as np
 
-from quadcurr.configtools import check
+from quadcurr.configtools import build, check, to_plain
+from quadcurr.errors import ConfigError
 from quadcurr.task.domains import InitDomain, PositionRegion
 from quadcurr.task.settings import Target
 
@@ -200,9 +201,6 @@ Scenario = RobustScenario | InspectionScenario | DisturbanceScenario
 
 def load_scenario(values: Any, key: str, trials: int | None = None) -> Scenario:
     """The scenario a config names (``values.name``), with ``trials`` overriding its own."""
-    from quadcurr.configtools import build, to_plain
-    from quadcurr.errors import ConfigError
-
     plain = dict(to_plain(values) or {})
     name = plain.get("name")
     if name not in SCENARIOS:

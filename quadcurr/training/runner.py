@@ -147,23 +147,22 @@ class CurriculumRunner:
             model.num_timesteps = previous.start_timesteps + previous.timesteps if previous else 0
             record.start_timesteps = model.num_timesteps
 
-        def save_checkpoint() -> None:
-            save_model_atomic(model, stage_dir / CHECKPOINT)
+        def save(name: str) -> None:
+            """The learner and the progress that goes with it (its step count, best score)."""
+            save_model_atomic(model, stage_dir / name)
             state.save(self.run_dir)
 
         def log_metrics(values: dict[str, float], step: int) -> None:
             self.tracker.metrics(record.run_id, values, step)
 
-        def save_best() -> None:
-            save_model_atomic(model, stage_dir / BEST)
-            state.save(self.run_dir)  # best.zip and the best score it goes with, together
-
-        monitor = StageMonitor(self.plan, stage, record, log_metrics, save_checkpoint, save_best, env.task.max_steps, started)
+        monitor = StageMonitor(
+            self.plan, stage, record, log_metrics, lambda: save(CHECKPOINT), lambda: save(BEST), env.task.max_steps, started,
+        )  # fmt: skip
         remaining = stage.stop.max_timesteps - record.timesteps
         try:
             model.learn(total_timesteps=remaining, callback=monitor, reset_num_timesteps=False)
         except KeyboardInterrupt:
-            save_checkpoint()
+            save(CHECKPOINT)
             raise
         record.timesteps = model.num_timesteps - record.start_timesteps
         record.stop_reason = record.stop_reason or "max_timesteps"
