@@ -202,3 +202,106 @@ def test_a_stage_hands_on_its_best_evaluated_policy(composer, tmp_path: Path, mo
     assert not any(np.array_equal(seen[1][0], later[0]) for later in seen[2:]), "training went on after the best"
     progress = json.loads((tmp_path / "run" / "progress.json").read_text())
     assert progress["stages"][0]["best_score"][0] == 0.9
+
+
+def scripted_spec(monkeypatch, scores: list[float]) -> None:
+    """Replace the spec evaluation by a script of success rates (then 0 for ever)."""
+    from quadcurr.training import monitor
+
+    script = iter(scores)
+
+    def scripted(plan, stage, policy):  # type: ignore[no-untyped-def]
+        return {"eval/success_rate": next(script, 0.0), "eval/pos_error_m_median": 0.1, "eval/yaw_error_deg_median": 1.0}
+
+    monkeypatch.setattr(monitor, "spec_success_rate", scripted)
+
+
+def recorded_loads(monkeypatch) -> list[tuple[Path, int, int]]:
+    """Every checkpoint the runner loads: (path, seed, the learner's timesteps once set up)."""
+    loads: list[list] = []
+    original_load, original_learn = runner.load_ppo, PPO.learn
+
+    def recording_load(path, env, settings, seed):  # type: ignore[no-untyped-def]
+        loads.append([Path(path), seed, None])
+        return original_load(path, env, settings, seed)
+
+    def recording_learn(self, *args, **kwargs):  # type: ignore[no-untyped-def]
+        loads[-1][2] = self.num_timesteps
+        return original_learn(self, *args, **kwargs)
+
+    monkeypatch.setattr(runner, "load_ppo", recording_load)
+    monkeypatch.setattr(PPO, "learn", recording_learn)
+    return loads  # type: ignore[return-value]
+
+
+def spec_cfg(composer, tmp_path: Path, first_policy: Path, *overrides: str) -> DictConfig:
+    return smoke_cfg(
+        composer, tmp_path, "curriculum=one_stage", "mlflow.enabled=false", "evaluation.enabled=false",
+        f"init_from={first_policy}", "+budget.stop.spec={every:2048,trials:4,success_rate:1.0}", *overrides,
+    )  # fmt: skip
+
+
+@pytest.fixture
+def first_policy(composer, tmp_path: Path) -> Path:
+    train(smoke_cfg(composer, tmp_path, "curriculum=one_stage", "mlflow.enabled=false", "evaluation.enabled=false"), tmp_path / "first")
+    return tmp_path / "first" / "1_omega3" / "final.zip"
+
+
+# Spec checks per attempt of 4096 steps: at its start (attempt 1 only), at 2048, at 4096, and the last policy.
+@pytest.mark.parametrize(
+    ("scores", "attempts", "stop_reason"),
+    [
+        ([], 3, "max_timesteps"),  # never met: every attempt is used
+        ([0, 0, 0, 1.0], 1, "max_timesteps"),  # the last policy met it: no new attempt
+        ([0, 0, 0, 0, 1.0], 2, "spec_reached"),  # the second attempt met it at its first check
+    ],
+)
+def test_a_stage_that_fails_its_spec_starts_over_from_its_first_policy(
+    composer, tmp_path: Path, monkeypatch, first_policy: Path, scores: list[float], attempts: int, stop_reason: str,
+) -> None:  # fmt: skip
+    scripted_spec(monkeypatch, scores)
+    loads = recorded_loads(monkeypatch)
+    summary = train(spec_cfg(composer, tmp_path, first_policy, "+budget.stop.attempts=3"), tmp_path / "run")
+    stage = summary["stages"][0]
+    assert (stage["attempts"], stage["stop_reason"]) == (attempts, stop_reason)
+    assert [(path, seed) for path, seed, _ in loads] == [(first_policy, 100 * a) for a in range(attempts)]
+    # every attempt's samples count, and the step count runs on across attempts
+    # (a stop rule acts at a rollout's end; SB3 steps the 32 envs once more before it sees it)
+    spent = 4096 * (attempts - 1) + (2048 + 32 if stop_reason == "spec_reached" else 4096)
+    assert stage["timesteps"] == summary["total_timesteps"] == spent
+    assert [start for _, _, start in loads] == [4096 * a for a in range(attempts)]
+    steps = [t for t, _ in json.loads((tmp_path / "run" / "progress.json").read_text())["stages"][0]["ecr_history"]]
+    assert steps == sorted(set(steps))
+
+
+def test_one_attempt_by_default(composer, tmp_path: Path, monkeypatch, first_policy: Path) -> None:
+    scripted_spec(monkeypatch, [])
+    summary = train(spec_cfg(composer, tmp_path, first_policy), tmp_path / "run")
+    assert summary["stages"][0]["attempts"] == 1 and summary["total_timesteps"] == 4096
+
+
+def test_resume_after_a_kill_between_attempts_starts_the_new_attempt_afresh(
+    composer, tmp_path: Path, monkeypatch, first_policy: Path,
+) -> None:  # fmt: skip
+    """Killed right after attempt 2 was decided: the resume must not continue attempt 1's
+    checkpoint, nor repeat attempt 1."""
+    scripted_spec(monkeypatch, [])
+    cfg = spec_cfg(composer, tmp_path, first_policy, "+budget.stop.attempts=2", "budget.checkpoint_every=2048")
+    original = runner.CurriculumRunner._run_attempt
+
+    def killed_at_attempt_two(self, index, stage, record, *args):  # type: ignore[no-untyped-def]
+        if record.attempt == 2:
+            raise RuntimeError("killed")
+        return original(self, index, stage, record, *args)
+
+    monkeypatch.setattr(runner.CurriculumRunner, "_run_attempt", killed_at_attempt_two)
+    with pytest.raises(RuntimeError, match="killed"):
+        train(cfg, tmp_path / "run")
+    assert not (tmp_path / "run" / "1_omega3" / "checkpoint.zip").exists()
+    monkeypatch.setattr(runner.CurriculumRunner, "_run_attempt", original)
+    loads = recorded_loads(monkeypatch)
+    with open_dict(cfg):
+        cfg.resume = str(tmp_path / "run")
+    summary = train(cfg, tmp_path / "unused")
+    assert [(path, seed, start) for path, seed, start in loads] == [(first_policy, 100, 4096)]
+    assert summary["stages"][0]["attempts"] == 2 and summary["total_timesteps"] == 8192

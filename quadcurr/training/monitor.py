@@ -29,8 +29,10 @@ class StageProgress:
 
     name: str
     start_timesteps: int = 0  # the model's cumulative timesteps when the stage began
-    timesteps: int = 0
+    timesteps: int = 0  # over all attempts
     wall_clock_s: float = 0.0
+    attempt: int = 1
+    attempt_start: int = 0  # stage timesteps when the current attempt began
     ecr_history: list[tuple[int, float]] = field(default_factory=list)  # (stage timesteps, ECR)
     last_checkpoint_at: int = 0
     last_eval_at: int = 0
@@ -112,9 +114,10 @@ class StageMonitor(BaseCallback):
         if self.plan.run.progress:
             from tqdm import tqdm
 
+            attempt = f" (attempt {self.record.attempt}/{self.stage.stop.attempts})" if self.record.attempt > 1 else ""
             self._bar = tqdm(
-                total=self.stage.stop.max_timesteps, initial=self.record.timesteps,
-                desc=f"stage {self.stage.name}", unit="step", unit_scale=True, dynamic_ncols=True,
+                total=self.stage.stop.max_timesteps, initial=self._attempt_timesteps,
+                desc=f"stage {self.stage.name}{attempt}", unit="step", unit_scale=True, dynamic_ncols=True,
             )  # fmt: skip
 
     def _on_step(self) -> bool:
@@ -153,7 +156,7 @@ class StageMonitor(BaseCallback):
             self.record.last_checkpoint_at = self.record.timesteps
             self.save_checkpoint()
         if self._bar is not None:
-            self._bar.update(self.record.timesteps - self._bar.n)
+            self._bar.update(self._attempt_timesteps - self._bar.n)
             self._bar.set_postfix(ecr=f"{metrics.get('ecr', float('nan')):.0f}", refresh=False)
 
     def _last_update(self) -> dict[str, float]:
@@ -161,6 +164,10 @@ class StageMonitor(BaseCallback):
         they are recorded after its log dump, so at rollout end they are the previous update's."""
         values = self.model.logger.name_to_value
         return {key: float(values[key]) for key in UPDATE_METRICS if key in values}
+
+    @property
+    def _attempt_timesteps(self) -> int:
+        return self.record.timesteps - self.record.attempt_start
 
     def _on_training_end(self) -> None:
         if self._bar is not None:

@@ -104,7 +104,10 @@ class CurriculumRunner:
                 continue
             stage_dir.mkdir(parents=True, exist_ok=True)
             if record is None:
-                record = StageProgress(name=stage.name)
+                # Count on from where the previous stage ended, even if it handed on an earlier
+                # (best) checkpoint, so every metric's step keeps increasing.
+                before = state.stages[index - 1] if index > 0 else None
+                record = StageProgress(name=stage.name, start_timesteps=before.start_timesteps + before.timesteps if before else 0)
                 record.run_id = self.tracker.start(
                     f"{index + 1}_{stage.name}", {**self.tags, "stage": stage.name, "stage_index": str(index)},
                     parent=state.parent_run_id,
@@ -112,11 +115,9 @@ class CurriculumRunner:
                 self.tracker.params(record.run_id, {"stage": dataclasses.asdict(stage)})
                 state.stages.append(record)
                 state.save(self.run_dir)
-                resume_from = previous
             else:
                 self.tracker.reopen(record.run_id)
-                resume_from = stage_dir / CHECKPOINT if (stage_dir / CHECKPOINT).exists() else previous
-            self._run_stage(index, stage, record, state, stage_dir, resume_from, fresh=record.timesteps == 0)
+            self._run_stage(index, stage, record, state, stage_dir, previous)
             previous = stage_dir / FINAL
         return self._finish(state, previous)
 
@@ -133,19 +134,52 @@ class CurriculumRunner:
         return state
 
     def _run_stage(
-        self, index: int, stage: Stage, record: StageProgress, state: RunState, stage_dir: Path,
-        resume_from: Path | None, fresh: bool,
+        self, index: int, stage: Stage, record: StageProgress, state: RunState, stage_dir: Path, first_policy: Path | None,
     ) -> None:  # fmt: skip
+        """Train the stage from ``first_policy`` (or its checkpoint), attempt after attempt
+        while its spec check fails at the cap, then hand on its final policy."""
+        while True:
+            model, last_success = self._run_attempt(index, stage, record, state, stage_dir, first_policy)
+            if not self._start_over(stage, record, state, stage_dir, model.num_timesteps, last_success):
+                break
+        record.stop_reason = record.stop_reason or "max_timesteps"
+        if stage.stop.spec is not None and stage.stop.spec.keep_best:
+            if (stage_dir / BEST).exists():
+                os.replace(stage_dir / BEST, stage_dir / FINAL)
+            elif not (stage_dir / FINAL).exists():  # (a finish interrupted after the move keeps it)
+                save_model_atomic(model, stage_dir / FINAL)
+        else:
+            save_model_atomic(model, stage_dir / FINAL)
+        final = policy_from_state_dict(checkpoint_state_dict(stage_dir / FINAL), stage.policy_header(self.plan.vehicle))
+        final.save(stage_dir / POLICY_FILE)
+        (stage_dir / CHECKPOINT).unlink(missing_ok=True)
+        state.save(self.run_dir)
+        self.tracker.metrics(
+            record.run_id, {"final_ecr": float("nan") if record.final_ecr is None else record.final_ecr,
+             "wall_clock_s": record.wall_clock_s},
+            model.num_timesteps,
+        )  # fmt: skip
+        self.tracker.tag(record.run_id, "stop_reason", record.stop_reason)
+        self.tracker.tag(record.run_id, "attempts", str(record.attempt))
+        self.tracker.artifact(record.run_id, stage_dir / FINAL, "checkpoint")
+        self.tracker.artifact(record.run_id, stage_dir / POLICY_FILE, "checkpoint")
+        self.tracker.finish(record.run_id)
+
+    def _run_attempt(
+        self, index: int, stage: Stage, record: StageProgress, state: RunState, stage_dir: Path, first_policy: Path | None,
+    ) -> tuple[Any, float | None]:  # fmt: skip
+        """One attempt: from the attempt's checkpoint if there is one, else from ``first_policy``,
+        until a stop rule or the cap. Returns the learner as it ended and, unless the stage
+        met its spec, the spec success rate of that last policy."""
         started = time.perf_counter()
-        seed = self.plan.run.seed * 1000 + index  # a distinct, reproducible stream per stage
+        # A distinct, reproducible stream per stage and attempt.
+        seed = self.plan.run.seed * 1000 + index + 100 * (record.attempt - 1)
         env = QuadVecEnv(stage.ppo.n_envs, self.plan.vehicle, self.plan.sim, stage.task, stage.domain, seed)
-        model = new_ppo(env, stage.ppo, seed) if resume_from is None else load_ppo(resume_from, env, stage.ppo, seed)
-        if fresh:
-            # Count on from where the previous stage ended, even if it handed on an earlier
-            # (best) checkpoint, so every metric's step keeps increasing.
-            previous = state.stages[index - 1] if index > 0 else None
-            model.num_timesteps = previous.start_timesteps + previous.timesteps if previous else 0
-            record.start_timesteps = model.num_timesteps
+        if (stage_dir / CHECKPOINT).exists():
+            model = load_ppo(stage_dir / CHECKPOINT, env, stage.ppo, seed)
+        else:
+            model = new_ppo(env, stage.ppo, seed) if first_policy is None else load_ppo(first_policy, env, stage.ppo, seed)
+            model.num_timesteps = record.start_timesteps + record.timesteps
 
         def save(name: str) -> None:
             """The learner and the progress that goes with it (its step count, best score)."""
@@ -158,36 +192,44 @@ class CurriculumRunner:
         monitor = StageMonitor(
             self.plan, stage, record, log_metrics, lambda: save(CHECKPOINT), lambda: save(BEST), env.task.max_steps, started,
         )  # fmt: skip
-        remaining = stage.stop.max_timesteps - record.timesteps
+        remaining = stage.stop.max_timesteps - (record.timesteps - record.attempt_start)
         try:
             model.learn(total_timesteps=remaining, callback=monitor, reset_num_timesteps=False)
         except KeyboardInterrupt:
             save(CHECKPOINT)
             raise
         record.timesteps = model.num_timesteps - record.start_timesteps
-        record.stop_reason = record.stop_reason or "max_timesteps"
-        if stage.stop.spec is not None and stage.stop.spec.keep_best:
-            monitor.evaluate_now()  # the last policy competes too
-            if (stage_dir / BEST).exists():
-                os.replace(stage_dir / BEST, stage_dir / FINAL)
-            elif not (stage_dir / FINAL).exists():  # (a finish interrupted after the move keeps it)
-                save_model_atomic(model, stage_dir / FINAL)
-        else:
-            save_model_atomic(model, stage_dir / FINAL)
-        final = policy_from_state_dict(checkpoint_state_dict(stage_dir / FINAL), stage.policy_header(self.plan.vehicle))
-        final.save(stage_dir / POLICY_FILE)
+        last_success = None
+        if stage.stop.spec is not None and record.stop_reason != "spec_reached":
+            result = monitor.evaluate_now()  # the last policy competes too
+            log_metrics(result, model.num_timesteps)
+            last_success = result["eval/success_rate"]
         monitor.stop_clock()
+        env.close()
+        return model, last_success
+
+    def _start_over(
+        self, stage: Stage, record: StageProgress, state: RunState, stage_dir: Path, step: int, last_success: float | None,
+    ) -> bool:  # fmt: skip
+        """After an attempt that reached the cap: begin the next one if the spec check failed
+        and attempts are left. The old checkpoint goes first, so a resume never mixes them."""
+        spec = stage.stop.spec
+        if record.stop_reason is not None or spec is None or last_success is None or record.attempt >= stage.stop.attempts:
+            return False
+        best = record.best_score[0] if spec.keep_best and record.best_score is not None else last_success
+        if max(best, last_success) >= spec.success_rate:
+            return False
         (stage_dir / CHECKPOINT).unlink(missing_ok=True)
+        record.attempt += 1
+        record.attempt_start = record.last_eval_at = record.last_checkpoint_at = record.timesteps
         state.save(self.run_dir)
-        self.tracker.metrics(
-            record.run_id, {"final_ecr": float("nan") if record.final_ecr is None else record.final_ecr,
-             "wall_clock_s": record.wall_clock_s},
-            model.num_timesteps,
-        )  # fmt: skip
-        self.tracker.tag(record.run_id, "stop_reason", record.stop_reason)
-        self.tracker.artifact(record.run_id, stage_dir / FINAL, "checkpoint")
-        self.tracker.artifact(record.run_id, stage_dir / POLICY_FILE, "checkpoint")
-        self.tracker.finish(record.run_id)
+        self.tracker.metrics(record.run_id, {"attempt": record.attempt}, step)
+        print(
+            f"stage {stage.name}: spec not met within {stage.stop.max_timesteps:,} steps; attempt "
+            f"{record.attempt} of {stage.stop.attempts} starts over from the stage's first policy",
+            file=sys.stderr,
+        )
+        return True
 
     def _finish(self, state: RunState, policy: Path | None) -> dict[str, Any]:
         stages = [
@@ -197,6 +239,7 @@ class CurriculumRunner:
                 "wall_clock_s": s.wall_clock_s,
                 "stop_reason": s.stop_reason,
                 "final_ecr": s.final_ecr,
+                "attempts": s.attempt,
             }
             for s in state.stages
         ]

@@ -86,15 +86,23 @@ class SpecRule:
 
 @dataclass(frozen=True)
 class StopSettings:
-    """When a stage ends: a timestep cap always; an ECR plateau and a spec check optionally."""
+    """When a stage ends: a timestep cap always; an ECR plateau and a spec check optionally.
+
+    ``attempts``: a stage whose spec check still fails when it reaches ``max_timesteps``
+    starts over from the policy it began with, on a fresh seed, until it has made this many
+    attempts (each with the full cap; every sample counts). Without a spec check nothing
+    can fail, so there is one attempt.
+    """
 
     max_timesteps: int = 1_000_000
     min_timesteps: int = 0
     plateau: PlateauRule | None = None
     spec: SpecRule | None = None
+    attempts: int = 1
 
     def __post_init__(self) -> None:
         check(self.max_timesteps > 0, "max_timesteps", f"must be positive, got {self.max_timesteps}")
+        check(self.attempts >= 1, "attempts", f"must be at least 1, got {self.attempts}")
         check(
             0 <= self.min_timesteps <= self.max_timesteps,
             "min_timesteps",
