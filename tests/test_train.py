@@ -61,6 +61,7 @@ def test_smoke_curriculum_leaves_summary_checkpoints_and_mlflow_runs(composer, t
     for index, stage in enumerate(summary["stages"], start=1):
         assert stage["timesteps"] >= 4096 and stage["wall_clock_s"] > 0
         assert stage["stop_reason"] == "max_timesteps" and np.isfinite(stage["final_ecr"])
+        assert stage["attempts"] == 1  # smoke has no spec check, so nothing to start over for
         assert (run_dir / f"{index}_{stage['name']}" / "final.zip").exists()
     assert summary["total_timesteps"] == sum(s["timesteps"] for s in summary["stages"])
     assert Path(summary["policy"]) == run_dir / "4_omega3" / "final.zip"
@@ -73,6 +74,7 @@ def test_smoke_curriculum_leaves_summary_checkpoints_and_mlflow_runs(composer, t
     assert len(parents) == 1 and parents[0].info.run_id == summary["mlflow_run_id"]
     assert sorted(r.data.tags["stage"] for r in children) == ["omega1", "omega2", "omega3", "warmup"]
     assert 0 <= parents[0].data.metrics["robust/overall/success_rate"] <= 1
+    assert parents[0].data.metrics["omega1/attempts"] == 1 and parents[0].data.metrics["omega1/timesteps"] >= 4096
     assert parents[0].data.params["curriculum.name"] == "three_stage"
     from mlflow.tracking import MlflowClient
 
@@ -82,7 +84,7 @@ def test_smoke_curriculum_leaves_summary_checkpoints_and_mlflow_runs(composer, t
         steps = [m.step for m in client.get_metric_history(child.info.run_id, "ecr")]
         assert steps and steps == sorted(steps) and steps[0] > last_step
         last_step = steps[-1]
-        assert child.info.status == "FINISHED"
+        assert child.info.status == "FINISHED" and child.data.tags["attempts"] == "1"
 
 
 def test_next_stage_starts_from_previous_final_policy(composer, tmp_path: Path, monkeypatch) -> None:

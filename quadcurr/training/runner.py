@@ -291,7 +291,7 @@ def _stage_metrics(state: RunState) -> dict[str, float]:
     """Each stage's totals on the parent run, so one run's page shows the whole curriculum."""
     values: dict[str, float] = {}
     for s in state.stages:
-        values |= {f"{s.name}/timesteps": s.timesteps, f"{s.name}/wall_clock_s": s.wall_clock_s}
+        values |= {f"{s.name}/timesteps": s.timesteps, f"{s.name}/wall_clock_s": s.wall_clock_s, f"{s.name}/attempts": s.attempt}
         if s.final_ecr is not None:
             values[f"{s.name}/final_ecr"] = s.final_ecr
     return values
