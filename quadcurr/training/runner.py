@@ -169,8 +169,8 @@ class CurriculumRunner:
         self, index: int, stage: Stage, record: StageProgress, state: RunState, stage_dir: Path, first_policy: Path | None,
     ) -> tuple[Any, float | None]:  # fmt: skip
         """One attempt: from the attempt's checkpoint if there is one, else from ``first_policy``,
-        until a stop rule or the cap. Returns the learner as it ended and, unless the stage
-        met its spec, the spec success rate of that last policy."""
+        until a stop rule or the cap. Returns the learner as it ended and, with a spec check,
+        the success rate of that last policy."""
         started = time.perf_counter()
         # A distinct, reproducible stream per stage and attempt.
         seed = self.plan.run.seed * 1000 + index + 100 * (record.attempt - 1)
@@ -200,8 +200,9 @@ class CurriculumRunner:
             raise
         record.timesteps = model.num_timesteps - record.start_timesteps
         last_success = None
-        if stage.stop.spec is not None and record.stop_reason != "spec_reached":
-            result = monitor.evaluate_now()  # the last policy competes too
+        if stage.stop.spec is not None:
+            # The last policy competes too: PPO updated it once more after the last check.
+            result = monitor.evaluate_now()
             log_metrics(result, model.num_timesteps)
             last_success = result["eval/success_rate"]
         monitor.stop_clock()
