@@ -97,6 +97,15 @@ def test_position_error_saturation_keeps_the_direction() -> None:
     np.testing.assert_allclose(obs[:3], [0.18, -0.24, 0.0], atol=1e-6)
 
 
+def test_position_scale_multiplies_the_clipped_error_only() -> None:
+    env = make_env(observation=ObservationSettings(kind="relative", clip_position=0.3, position_scale=10.0))
+    obs, _ = env.reset(options={"state": with_state(x=1.2, y=-1.6, vx=0.2)})
+    np.testing.assert_allclose(obs[:3], [1.8, -2.4, 0.0], atol=1e-5)
+    assert obs[6] == pytest.approx(0.2)  # velocities as they are
+    near, _ = env.reset(options={"state": with_state(x=0.01, y=0.0, z=1.0)})
+    assert near[0] == pytest.approx(0.1)
+
+
 def test_gymnasium_and_sb3_env_checkers_pass(backend: str) -> None:
     env = make_env(backend)
     check_env(env, skip_render_check=True)

@@ -8,7 +8,9 @@
   learned at one heading holds at every other.
 
 ``clip_position`` saturates the length of the observed position error (direction kept), so
-far starts look like the nearby ones the early stages trained on.
+far starts look like the nearby ones the early stages trained on. ``position_scale``
+multiplies the (clipped) error the network sees: in metres, the last centimetres are inputs
+of 0.01, too small for the network to place its hover point within the 2.5 cm tolerance.
 """
 
 from __future__ import annotations
@@ -29,8 +31,10 @@ OBS_DIMS = {"paper": 12, "relative": 12, "heading": 13}
 class ObservationSettings:
     kind: Literal["paper", "relative", "heading"] = "paper"
     clip_position: float | None = None  # m; None: no saturation
+    position_scale: float = 1.0  # observed error = scale · error (relative and heading kinds)
 
     def __post_init__(self) -> None:
+        check(self.position_scale > 0, "position_scale", f"must be positive, got {self.position_scale}")
         check(
             self.clip_position is None or self.clip_position > 0,
             "clip_position",
@@ -50,6 +54,7 @@ def observe(states: np.ndarray, targets: np.ndarray, settings: ObservationSettin
     if settings.clip_position is not None:
         length = np.linalg.norm(error, axis=1, keepdims=True)
         error = error * np.minimum(1.0, settings.clip_position / np.maximum(length, 1e-12))
+    error = error * settings.position_scale
     yaw = states[:, EULER][:, 2]
     yaw_error = wrap_angle(yaw - targets[:, 3])
     roll_pitch = states[:, 3:5]
