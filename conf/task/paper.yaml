@@ -10,6 +10,7 @@ action:
 observation:
   kind: paper             # paper (raw 12-dim state) | relative | heading
   clip_position: null     # m, saturate the observed position error; null = off
+  position_scale: 1.0     # the network sees scale · (clipped) position error
 reward:                   # R = 25 − 20·Te − 100·E + 20·S − 18·we
   constant: 25.0
   target_weight: 20.0
