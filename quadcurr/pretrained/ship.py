@@ -24,13 +24,14 @@ EVALUATIONS = {"metrics.json": 30, "metrics_1000.json": 1000}
 
 
 def ship(run_dir: Path, dest: Path = HERE, evaluations: dict[str, int] = EVALUATIONS) -> None:
+    shipped_at = git_commit()  # before this writes into the package, which would read as -dirty
     summary = json.loads((run_dir / "summary.json").read_text())
     policy = load_policy(run_dir)  # fails clearly on an unfinished or broken run
     policy.save(dest / POLICY_FILE)
     shutil.copy(run_dir / "config.yaml", dest / "config.yaml")
     shutil.copy(run_dir / "summary.json", dest / "summary.json")
     provenance = {"run_dir": str(run_dir), "curriculum": summary["curriculum"], "seed": summary["seed"],
-                  "trained_at_commit": _read_commit(run_dir), "shipped_at_commit": git_commit()}  # fmt: skip
+                  "trained_at_commit": _read_commit(run_dir), "shipped_at_commit": shipped_at}  # fmt: skip
     (dest / "provenance.json").write_text(json.dumps(provenance, indent=2) + "\n")
     from importlib.resources import files
 
