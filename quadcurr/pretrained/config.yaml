@@ -51,6 +51,7 @@ task:
   observation:
     kind: heading
     clip_position: 0.3
+    position_scale: 1.0
   reward:
     constant: 25.0
     target_weight: 20.0
@@ -119,6 +120,7 @@ curriculum:
         out_of_bounds: truncate
       stop:
         max_timesteps: 3000000
+        attempts: 3
     omega2:
       domain:
         position:
