@@ -128,6 +128,8 @@ def test_next_stage_starts_from_previous_final_policy(composer, tmp_path: Path, 
         ("evaluation.scenario.seconds=0.5", "evaluation.scenario.seconds"),
         ("sim.backend=pybullet", "sim.backend"),
         ("+curriculum.stages.omega3.task.observation.kind=paper", "curriculum.stages.omega3.task.observation"),
+        ("curriculum.stages.omega1.stop.attempts=0", "curriculum.stages.omega1.stop.attempts"),
+        ("task.observation.position_scale=0", "task.observation.position_scale"),
     ],
 )
 def test_bad_training_configs_fail_before_anything_is_written(composer, tmp_path: Path, override: str, key: str) -> None:

@@ -9,8 +9,8 @@
 
 ``clip_position`` saturates the length of the observed position error (direction kept), so
 far starts look like the nearby ones the early stages trained on. ``position_scale``
-multiplies the (clipped) error the network sees: in metres, the last centimetres are inputs
-of 0.01, too small for the network to place its hover point within the 2.5 cm tolerance.
+multiplies the (clipped) error the network sees: an input scaling (1: metres, where the
+spec's last centimetres are inputs of 0.01).
 """
 
 from __future__ import annotations
