@@ -242,7 +242,7 @@ budget:
   stop:
     spec:
       every: 250000
-      trials: 128
+      trials: 1024
       success_rate: 0.98
       keep_best: true
   checkpoint_every: 500000
