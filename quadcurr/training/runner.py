@@ -169,8 +169,8 @@ class CurriculumRunner:
         self, index: int, stage: Stage, record: StageProgress, state: RunState, stage_dir: Path, first_policy: Path | None,
     ) -> tuple[Any, float | None]:  # fmt: skip
         """One attempt: from the attempt's checkpoint if there is one, else from ``first_policy``,
-        until a stop rule or the cap. Returns the learner as it ended and, with a spec check,
-        the success rate of that last policy."""
+        until a stop rule or the cap. Returns the learner as it ended and, where it can matter,
+        the spec success rate of that last policy."""
         started = time.perf_counter()
         # A distinct, reproducible stream per stage and attempt.
         seed = self.plan.run.seed * 1000 + index + 100 * (record.attempt - 1)
@@ -200,8 +200,10 @@ class CurriculumRunner:
             raise
         record.timesteps = model.num_timesteps - record.start_timesteps
         last_success = None
-        if stage.stop.spec is not None:
-            # The last policy competes too: PPO updated it once more after the last check.
+        spec = stage.stop.spec
+        if spec is not None and (spec.keep_best or record.stop_reason is None):
+            # The last policy competes for best, or decides a new attempt: PPO updated it
+            # once more after the last check.
             result = monitor.evaluate_now()
             log_metrics(result, model.num_timesteps)
             last_success = result["eval/success_rate"]
@@ -217,8 +219,9 @@ class CurriculumRunner:
         spec = stage.stop.spec
         if record.stop_reason is not None or spec is None or last_success is None or record.attempt >= stage.stop.attempts:
             return False
-        best = record.best_score[0] if spec.keep_best and record.best_score is not None else last_success
-        if max(best, last_success) >= spec.success_rate:
+        # with keep_best, the best score already counts the last policy
+        score = record.best_score[0] if spec.keep_best and record.best_score is not None else last_success
+        if score >= spec.success_rate:
             return False
         (stage_dir / CHECKPOINT).unlink(missing_ok=True)
         record.attempt += 1
