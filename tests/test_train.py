@@ -181,19 +181,27 @@ def test_short_real_training_raises_the_ecr(composer, tmp_path: Path) -> None:
     assert trained > 1500 and trained > 5 * untrained, (untrained, trained)
 
 
+def scripted_spec(monkeypatch, scores: list[float], seen: list | None = None) -> None:
+    """Replace the spec evaluation by a script of success rates (then 0 for ever); ``seen``
+    collects the weights of every policy evaluated."""
+    from quadcurr.training import monitor
+
+    script = iter(scores)
+
+    def scripted(plan, stage, policy):  # type: ignore[no-untyped-def]
+        if seen is not None:
+            seen.append([w.copy() for w in policy.weights])
+        return {"eval/success_rate": next(script, 0.0), "eval/pos_error_m_median": 0.1, "eval/yaw_error_deg_median": 1.0}
+
+    monkeypatch.setattr(monitor, "spec_success_rate", scripted)
+
+
 def test_a_stage_hands_on_its_best_evaluated_policy(composer, tmp_path: Path, monkeypatch) -> None:
     """keep_best: the final checkpoint is the policy that scored best, not the last one."""
     from quadcurr.controllers.loading import load_policy
-    from quadcurr.training import monitor
 
-    scores = iter([0.2, 0.9, 0.3, 0.1, 0.0, 0.0, 0.0, 0.0])
     seen: list[list[np.ndarray]] = []
-
-    def scripted(plan, stage, policy):  # type: ignore[no-untyped-def]
-        seen.append([w.copy() for w in policy.weights])
-        return {"eval/success_rate": next(scores), "eval/pos_error_m_median": 0.1, "eval/yaw_error_deg_median": 1.0}
-
-    monkeypatch.setattr(monitor, "spec_success_rate", scripted)
+    scripted_spec(monkeypatch, [0.2, 0.9, 0.3, 0.1], seen)
     cfg = smoke_cfg(
         composer, tmp_path, "curriculum=one_stage", "mlflow.enabled=false", "evaluation.enabled=false",
         "budget.stop.max_timesteps=8192", "+budget.stop.spec={every:2048,trials:4,success_rate:1.0}",
@@ -206,18 +214,6 @@ def test_a_stage_hands_on_its_best_evaluated_policy(composer, tmp_path: Path, mo
     assert not any(np.array_equal(seen[1][0], later[0]) for later in seen[2:]), "training went on after the best"
     progress = json.loads((tmp_path / "run" / "progress.json").read_text())
     assert progress["stages"][0]["best_score"][0] == 0.9
-
-
-def scripted_spec(monkeypatch, scores: list[float]) -> None:
-    """Replace the spec evaluation by a script of success rates (then 0 for ever)."""
-    from quadcurr.training import monitor
-
-    script = iter(scores)
-
-    def scripted(plan, stage, policy):  # type: ignore[no-untyped-def]
-        return {"eval/success_rate": next(script, 0.0), "eval/pos_error_m_median": 0.1, "eval/yaw_error_deg_median": 1.0}
-
-    monkeypatch.setattr(monitor, "spec_success_rate", scripted)
 
 
 def recorded_loads(monkeypatch) -> list[tuple[Path, int, int]]:
