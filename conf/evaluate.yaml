@@ -1,4 +1,4 @@
-# quadcurr evaluate: fly a scenario with a controller and score it by SPEC §3.
+# quadcurr evaluate: fly a scenario with a controller and score it (docs/specification.md §3).
 defaults:
   - vehicle: cf2x
   - sim: default

@@ -14,8 +14,7 @@ resume: null              # a train run directory: continue it where it stopped
 init_from: null           # an SB3 checkpoint (.zip) the first stage starts from, e.g. to fine-tune
 progress: true            # a progress bar per stage
 evaluation:              # the finished curriculum's policy is flown through a scenario
-  enabled: true
-  trials: 30
+  enabled: true           # its trials: evaluation.scenario.trials (robust: 30)
   backend: pybullet
   workers: 2
 mlflow:
@@ -23,8 +22,8 @@ mlflow:
   experiment: quadcurr
   enabled: true
 
-# Learning-side choices (measured, see README "How the default learns"); the reward and the
-# stages stay the paper's.
+# Learning-side choices (measured: docs/results-2026-12-14.md); the reward and the stages
+# stay the paper's.
 task:
   reward_scale: 0.01      # the learner sees R/100; ECR is logged unscaled
   observation:

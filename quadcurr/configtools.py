@@ -1,7 +1,9 @@
 """Turning (composed) config mappings into validated dataclasses.
 
-Every settings dataclass in quadcurr is built through :func:`build`, so an unknown key or a
-value of the wrong type fails before anything runs, with the dotted key in the message.
+Config groups become settings dataclasses through :func:`build`, so an unknown key or a
+value of the wrong type fails before anything runs, with the dotted key in the message;
+the few keys that are not a dataclass's (a command's top-level keys, a stage's sections)
+are checked with :func:`reject_unknown`.
 """
 
 from __future__ import annotations
@@ -40,9 +42,7 @@ def build(cls: type[T], values: Mapping[str, Any] | None, prefix: str) -> T:
         raise ConfigError(prefix, f"expected a mapping, got {type(values).__name__}")
     hints = typing.get_type_hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
-    unknown = sorted(set(values) - set(fields))
-    if unknown:
-        raise ConfigError(f"{prefix}.{unknown[0]}", f"unknown key (known: {', '.join(sorted(fields))})")
+    reject_unknown(values, set(fields), prefix)
     kwargs: dict[str, Any] = {}
     for name, value in values.items():
         kwargs[name] = _coerce(hints[name], value, f"{prefix}.{name}")
@@ -53,6 +53,14 @@ def build(cls: type[T], values: Mapping[str, Any] | None, prefix: str) -> T:
     except FieldError as exc:
         raise ConfigError(f"{prefix}.{exc.field}", exc.message) from None
     return obj
+
+
+def reject_unknown(values: Mapping[str, Any], known: set[str], prefix: str) -> None:
+    """Raise :class:`ConfigError` naming the first key of ``values`` not in ``known``."""
+    unknown = sorted(set(values) - known)
+    if unknown:
+        key = f"{prefix}.{unknown[0]}" if prefix else unknown[0]
+        raise ConfigError(key, f"unknown key (known: {', '.join(sorted(known))})")
 
 
 def _coerce(hint: Any, value: Any, key: str) -> Any:

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from importlib.resources import files
 
 import numpy as np
 
-from quadcurr.configtools import check
+from quadcurr.configtools import build, check
+from quadcurr.errors import ConfigError
 
 N_MOTORS = 4
 
@@ -26,29 +28,24 @@ class Motor:
 
 @dataclass(frozen=True)
 class Vehicle:
-    """Quadrotor rigid body and rotor model (thrust kf·rpm², reaction torque km·rpm²)."""
+    """Quadrotor rigid body and rotor model (thrust kf·rpm², reaction torque km·rpm²).
 
-    name: str = "cf2x"
-    mass: float = 0.027
-    arm: float = 0.03973
-    prop_radius: float = 0.0231348
-    inertia: tuple[float, float, float] = (1.395e-5, 1.436e-5, 2.173e-5)
-    kf: float = 3.16e-10
-    km: float = 7.94e-12
-    gravity: float = 9.8
-    thrust_to_weight: float = 2.25
-    motors: tuple[Motor, ...] = field(
-        default_factory=lambda: (
-            Motor(0.028, -0.028, -1),
-            Motor(-0.028, -0.028, 1),
-            Motor(-0.028, 0.028, -1),
-            Motor(0.028, 0.028, 1),
-        )
-    )
-    collision_box: tuple[float, float, float] = (0.08, 0.08, 0.025)
+    No defaults: the values live in ``conf/vehicle/<name>.yaml`` only; :func:`load_vehicle`
+    reads a packaged one outside Hydra.
+    """
+
+    name: str
+    mass: float  # kg
+    inertia: tuple[float, float, float]  # kg m², principal axes = body axes
+    kf: float  # N / RPM²
+    km: float  # N m / RPM²
+    gravity: float  # m/s²
+    thrust_to_weight: float  # sets the maximum RPM
+    motors: tuple[Motor, ...]
+    collision_box: tuple[float, float, float]  # m, the PyBullet collision box
 
     def __post_init__(self) -> None:
-        for name in ("mass", "arm", "prop_radius", "kf", "km", "gravity"):
+        for name in ("mass", "kf", "km", "gravity"):
             check(getattr(self, name) > 0, name, f"must be positive, got {getattr(self, name)}")
         for i, value in enumerate(self.inertia):
             check(value > 0, f"inertia[{i}]", f"must be positive, got {value}")
@@ -79,3 +76,13 @@ class Vehicle:
     @property
     def motor_spin(self) -> np.ndarray:
         return np.array([m.spin for m in self.motors], dtype=np.float64)
+
+
+def load_vehicle(name: str = "cf2x") -> Vehicle:
+    """The packaged vehicle ``conf/vehicle/<name>.yaml``, as ``vehicle=<name>`` composes it."""
+    import yaml
+
+    resource = files("quadcurr.conf") / "vehicle" / f"{name}.yaml"
+    if not resource.is_file():
+        raise ConfigError("vehicle", f"no packaged vehicle {name!r}")
+    return build(Vehicle, yaml.safe_load(resource.read_text()), "vehicle")

@@ -9,12 +9,12 @@ from hydra import compose, initialize_config_module
 from omegaconf import DictConfig
 
 from quadcurr.sim import SimSettings
-from quadcurr.vehicle import Vehicle
+from quadcurr.vehicle import Vehicle, load_vehicle
 
 
 @pytest.fixture
 def vehicle() -> Vehicle:
-    return Vehicle()
+    return load_vehicle()
 
 
 @pytest.fixture(params=["pybullet", "vector"])

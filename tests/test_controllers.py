@@ -60,7 +60,7 @@ def test_policy_rejects_bad_states_and_files(smoke_run: Path, tmp_path: Path) ->
     corrupt = tmp_path / "run" / "1_omega1" / "final.zip"
     corrupt.parent.mkdir(parents=True)
     corrupt.write_bytes(b"not a zip")
-    with pytest.raises(PolicyLoadError, match="not a readable"):
+    with pytest.raises(PolicyLoadError, match="not a quadcurr checkpoint"):
         load_policy(corrupt)
     bad_npz = tmp_path / "policy.npz"
     bad_npz.write_bytes(b"garbage")

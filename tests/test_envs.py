@@ -15,7 +15,7 @@ from quadcurr.sim import SimSettings
 from quadcurr.task.domains import InitDomain, PositionRegion
 from quadcurr.task.observation import ObservationSettings
 from quadcurr.task.settings import TaskSettings
-from quadcurr.vehicle import Vehicle
+from quadcurr.vehicle import load_vehicle
 
 AT_TARGET = np.array([0.0, 0.0, 1.0] + [0.0] * 9)
 OMEGA3 = InitDomain(
@@ -27,7 +27,7 @@ OMEGA3 = InitDomain(
 
 def make_env(backend: str = "vector", **task_overrides) -> QuadStabilizationEnv:
     task = dataclasses.replace(TaskSettings(), **task_overrides)
-    return QuadStabilizationEnv(Vehicle(), SimSettings(backend=backend), task, OMEGA3)
+    return QuadStabilizationEnv(load_vehicle(), SimSettings(backend=backend), task, OMEGA3)
 
 
 def with_state(**changes: float) -> np.ndarray:
@@ -130,7 +130,7 @@ def test_same_seed_same_trajectory() -> None:
 
 def test_vec_env_auto_resets_and_reports_unscaled_episode_return() -> None:
     task = dataclasses.replace(TaskSettings(), reward_scale=0.01)
-    env = QuadVecEnv(64, Vehicle(), SimSettings(), task, OMEGA3, seed=0)
+    env = QuadVecEnv(64, load_vehicle(), SimSettings(), task, OMEGA3, seed=0)
     env.seed(3)
     obs = env.reset()
     returns = np.zeros(64)
@@ -153,7 +153,7 @@ def test_vec_env_auto_resets_and_reports_unscaled_episode_return() -> None:
 
 def test_vec_env_seed_makes_resets_reproducible() -> None:
     def first_obs(seed: int) -> np.ndarray:
-        env = QuadVecEnv(8, Vehicle(), SimSettings(), TaskSettings(), OMEGA3)
+        env = QuadVecEnv(8, load_vehicle(), SimSettings(), TaskSettings(), OMEGA3)
         env.seed(seed)
         return env.reset()
 
@@ -165,7 +165,7 @@ def test_vec_env_bootstraps_truncations_in_one_batch() -> None:
     """With a value function attached, truncated steps earn γ·V(terminal obs) here, once."""
 
     def run(bootstrap: bool) -> tuple[np.ndarray, np.ndarray, list]:
-        env = QuadVecEnv(32, Vehicle(), SimSettings(), TaskSettings(), OMEGA3, seed=0)
+        env = QuadVecEnv(32, load_vehicle(), SimSettings(), TaskSettings(), OMEGA3, seed=0)
         if bootstrap:
             env.set_bootstrap(lambda obs: np.full(len(obs), 10.0), gamma=0.5)
         env.reset()

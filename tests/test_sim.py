@@ -108,7 +108,7 @@ def test_agreement_check_catches_a_flipped_spin(vehicle: Vehicle) -> None:
 
 
 def test_agreement_check_catches_missing_damping(vehicle: Vehicle) -> None:
-    """Without PyBullet's damping the vector model drifts (SPEC §1)."""
+    """Without PyBullet's damping the vector model drifts (docs/specification.md §1)."""
     settings = SimSettings()
     undamped = dataclasses.replace(settings, damping=0.0)
     from quadcurr.sim.agreement import replay

@@ -13,9 +13,9 @@ from omegaconf import DictConfig, open_dict
 from stable_baselines3 import PPO
 
 from quadcurr.errors import ConfigError
-from quadcurr.training import runner
+from quadcurr.training import stage as stage_module
 from quadcurr.training.curriculum import load_plan
-from quadcurr.training.monitor import plateau_reached
+from quadcurr.training.stage import plateau_reached
 from quadcurr.training.runner import train
 
 CURRICULA = ["three_stage", "one_stage", "skip_omega1", "skip_omega2"]
@@ -64,7 +64,7 @@ def test_smoke_curriculum_leaves_summary_checkpoints_and_mlflow_runs(composer, t
         assert stage["attempts"] == 1  # smoke has no spec check, so nothing to start over for
         assert (run_dir / f"{index}_{stage['name']}" / "final.zip").exists()
     assert summary["total_timesteps"] == sum(s["timesteps"] for s in summary["stages"])
-    assert Path(summary["policy"]) == run_dir / "4_omega3" / "final.zip"
+    assert summary["policy"] == "4_omega3/final.zip"  # relative: the run can move
     assert json.loads((run_dir / "evaluation" / "metrics.json").read_text())["overall"]["trials"] == 30
     assert (run_dir / "config.yaml").read_text().count("omega3") >= 1
 
@@ -89,7 +89,7 @@ def test_smoke_curriculum_leaves_summary_checkpoints_and_mlflow_runs(composer, t
 
 def test_next_stage_starts_from_previous_final_policy(composer, tmp_path: Path, monkeypatch) -> None:
     loaded: list[dict] = []
-    original = runner.load_ppo
+    original = stage_module.load_ppo
 
     def recording_load(path, env, settings, seed):
         model = original(path, env, settings, seed)
@@ -101,7 +101,7 @@ def test_next_stage_starts_from_previous_final_policy(composer, tmp_path: Path, 
         })  # fmt: skip
         return model
 
-    monkeypatch.setattr(runner, "load_ppo", recording_load)
+    monkeypatch.setattr(stage_module, "load_ppo", recording_load)
     run_dir = tmp_path / "run"
     train(smoke_cfg(composer, tmp_path, "curriculum=skip_omega2", "curriculum.warmup=false", "mlflow.enabled=false"), run_dir)
     assert len(loaded) == 1 and loaded[0]["path"] == run_dir / "1_omega1" / "final.zip"
@@ -124,7 +124,14 @@ def test_next_stage_starts_from_previous_final_policy(composer, tmp_path: Path, 
         ("ppo.batch_size=1000000", "curriculum.stages.warmup.ppo.batch_size"),
         ("budget.stop.min_timesteps=99999999", "curriculum.stages.warmup.stop.min_timesteps"),
         ("curriculum.warmup=maybe", "curriculum.stages.warmup.enabled"),
-        ("evaluation.trials=0", "evaluation"),
+        ("evaluation.scenario.trials=0", "evaluation.scenario.trials"),
+        ("+foo=1", "foo"),
+        ("+evaluation.foo=1", "evaluation.foo"),
+        ("+budget.foo=1", "budget.foo"),
+        ("+curriculum.foo=1", "curriculum.foo"),
+        ("evaluation.workers=0", "evaluation.workers"),
+        ("budget.checkpoint_every=0", "budget.checkpoint_every"),
+        ("+curriculum.stages.omega3.ppo.activation=relu", "curriculum.stages.omega3.ppo.activation"),
         ("evaluation.scenario.seconds=0.5", "evaluation.scenario.seconds"),
         ("sim.backend=pybullet", "sim.backend"),
         ("+curriculum.stages.omega3.task.observation.kind=paper", "curriculum.stages.omega3.task.observation"),
@@ -184,7 +191,6 @@ def test_short_real_training_raises_the_ecr(composer, tmp_path: Path) -> None:
 def scripted_spec(monkeypatch, scores: list[float], seen: list | None = None) -> None:
     """Replace the spec evaluation by a script of success rates (then 0 for ever); ``seen``
     collects the weights of every policy evaluated."""
-    from quadcurr.training import monitor
 
     script = iter(scores)
 
@@ -193,7 +199,7 @@ def scripted_spec(monkeypatch, scores: list[float], seen: list | None = None) ->
             seen.append([w.copy() for w in policy.weights])
         return {"eval/success_rate": next(script, 0.0), "eval/pos_error_m_median": 0.1, "eval/yaw_error_deg_median": 1.0}
 
-    monkeypatch.setattr(monitor, "spec_success_rate", scripted)
+    monkeypatch.setattr(stage_module, "spec_success_rate", scripted)
 
 
 def test_a_stage_hands_on_its_best_evaluated_policy(composer, tmp_path: Path, monkeypatch) -> None:
@@ -204,7 +210,7 @@ def test_a_stage_hands_on_its_best_evaluated_policy(composer, tmp_path: Path, mo
     scripted_spec(monkeypatch, [0.2, 0.9, 0.3, 0.1], seen)
     cfg = smoke_cfg(
         composer, tmp_path, "curriculum=one_stage", "mlflow.enabled=false", "evaluation.enabled=false",
-        "budget.stop.max_timesteps=8192", "+budget.stop.spec={every:2048,trials:4,success_rate:1.0}",
+        "budget.stop.max_timesteps=8192", "+budget.stop.spec={every:2048,trials:4,seconds:8.0,success_rate:1.0,keep_best:true}",
     )  # fmt: skip
     train(cfg, tmp_path / "run")
     assert len(seen) >= 4
@@ -219,7 +225,7 @@ def test_a_stage_hands_on_its_best_evaluated_policy(composer, tmp_path: Path, mo
 def recorded_loads(monkeypatch) -> list[tuple[Path, int, int]]:
     """Every checkpoint the runner loads: (path, seed, the learner's timesteps once set up)."""
     loads: list[list] = []
-    original_load, original_learn = runner.load_ppo, PPO.learn
+    original_load, original_learn = stage_module.load_ppo, PPO.learn
 
     def recording_load(path, env, settings, seed):  # type: ignore[no-untyped-def]
         loads.append([Path(path), seed, None])
@@ -229,7 +235,7 @@ def recorded_loads(monkeypatch) -> list[tuple[Path, int, int]]:
         loads[-1][2] = self.num_timesteps
         return original_learn(self, *args, **kwargs)
 
-    monkeypatch.setattr(runner, "load_ppo", recording_load)
+    monkeypatch.setattr(stage_module, "load_ppo", recording_load)
     monkeypatch.setattr(PPO, "learn", recording_learn)
     return loads  # type: ignore[return-value]
 
@@ -237,7 +243,7 @@ def recorded_loads(monkeypatch) -> list[tuple[Path, int, int]]:
 def spec_cfg(composer, tmp_path: Path, first_policy: Path, *overrides: str) -> DictConfig:
     return smoke_cfg(
         composer, tmp_path, "curriculum=one_stage", "mlflow.enabled=false", "evaluation.enabled=false",
-        f"init_from={first_policy}", "+budget.stop.spec={every:2048,trials:4,success_rate:1.0}", *overrides,
+        f"init_from={first_policy}", "+budget.stop.spec={every:2048,trials:4,seconds:8.0,success_rate:1.0,keep_best:true}", *overrides,
     )  # fmt: skip
 
 
@@ -287,18 +293,18 @@ def test_resume_after_a_kill_between_attempts_starts_the_new_attempt_afresh(
     checkpoint, nor repeat attempt 1."""
     scripted_spec(monkeypatch, [])
     cfg = spec_cfg(composer, tmp_path, first_policy, "+budget.stop.attempts=2", "budget.checkpoint_every=2048")
-    original = runner.CurriculumRunner._run_attempt
+    original = stage_module.StageRun._attempt
 
-    def killed_at_attempt_two(self, index, stage, record, *args):  # type: ignore[no-untyped-def]
-        if record.attempt == 2:
+    def killed_at_attempt_two(self):  # type: ignore[no-untyped-def]
+        if self.record.attempt == 2:
             raise RuntimeError("killed")
-        return original(self, index, stage, record, *args)
+        return original(self)
 
-    monkeypatch.setattr(runner.CurriculumRunner, "_run_attempt", killed_at_attempt_two)
+    monkeypatch.setattr(stage_module.StageRun, "_attempt", killed_at_attempt_two)
     with pytest.raises(RuntimeError, match="killed"):
         train(cfg, tmp_path / "run")
     assert not (tmp_path / "run" / "1_omega3" / "checkpoint.zip").exists()
-    monkeypatch.setattr(runner.CurriculumRunner, "_run_attempt", original)
+    monkeypatch.setattr(stage_module.StageRun, "_attempt", original)
     loads = recorded_loads(monkeypatch)
     with open_dict(cfg):
         cfg.resume = str(tmp_path / "run")

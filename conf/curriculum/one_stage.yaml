@@ -4,4 +4,4 @@ defaults:
 name: one_stage
 stages:
   omega3:
-    stop: {max_timesteps: 10_000_000}   # about what three_stage spends (10.6 ± 3.6 M over five seeds)
+    stop: {max_timesteps: 10_000_000}   # about what three_stage spends in all (docs/)

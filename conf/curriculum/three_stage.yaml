@@ -1,6 +1,6 @@
 # The paper's curriculum Ω1 → Ω2 → Ω3, each stage from the previous stage's policy, behind a
 # short warm-up that is not in the paper: Ω1 from the ground converges to sitting still
-# (LEARNING.md trap 2, reproduced here: ECR exactly 3750). `curriculum.warmup=false` runs the
+# (+25 a step, ECR exactly 3750). `curriculum.warmup=false` runs the
 # paper's three stages alone. Stages run in the order listed; `stages.<name>.<key>` overrides.
 defaults:
   - /stage@stages.warmup: warmup_hover

@@ -5,4 +5,4 @@ defaults:
 n_envs: 256
 n_steps: 64
 batch_size: 8192
-bounded_mean: true      # tanh on the action mean (LEARNING.md trap 1)
+bounded_mean: true      # tanh on the action mean (quadcurr/training/policy.py)

@@ -1,5 +1,6 @@
 # Pushes while hovering at T: at push_at_s each drone's velocity jumps by J/m (m = 27 g) in a
-# random direction (or `direction`); recovery is scored from the push on by SPEC §3.
+# random direction (or `direction`); recovery is scored from the push on
+# (docs/specification.md §3).
 name: disturbance
 trials: 30            # split evenly over the impulse sizes
 target: {position: [0.0, 0.0, 1.0], yaw_deg: 0.0}

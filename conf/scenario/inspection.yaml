@@ -1,5 +1,5 @@
 # A 70 s inspection mission (paper §VI, Fig. 8 in spirit): three columns, each viewed at two
-# altitudes from a side that needs a large yaw, then five poses along a circular wall (radius
+# altitudes from a side that needs a large yaw, then four poses along a circular wall (radius
 # 4 m around (0, -1)) flown 1 m from it, always facing it, so the yaw sweeps through ±180°.
 name: inspection
 trials: 1

@@ -5,4 +5,4 @@ task:                    # the global task with, for this stage only:
   out_of_bounds: truncate  # measured: terminating here too left policies that Ω2 training broke
 stop:
   max_timesteps: 3_000_000
-  attempts: 3             # measured: 6 of 10 Ω1 attempts met the spec within 3M; a fresh seed is a new chance
+  attempts: 3             # Ω1 is all or nothing (one start state): a fresh seed is a new chance

@@ -97,19 +97,27 @@ class LearnedPolicy:
                 layers = int(header.pop("layers"))
                 weights = [data[f"w{i}"] for i in range(layers)]
                 biases = [data[f"b{i}"] for i in range(layers)]
-        except (OSError, ValueError, KeyError) as exc:
+        except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
             raise PolicyLoadError(f"{path} is not a quadcurr policy file ({exc})") from None
         if header.pop("format", None) != FORMAT_VERSION:
             raise PolicyLoadError(f"{path} has an unknown policy format")
-        return cls(weights, biases, _header_from(header, str(path)))
+        return cls(weights, biases, header_from(header, str(path)))
 
 
-def _header_from(values: dict[str, Any], source: str) -> PolicyHeader:
-    values = dict(values)
-    values["observation"] = build(ObservationSettings, values["observation"], f"{source}:observation")
-    values["action"] = build(ActionSettings, values["action"], f"{source}:action")
-    values["default_target"] = tuple(values["default_target"])
-    return PolicyHeader(**values)
+def header_from(values: dict[str, Any], source: str) -> PolicyHeader:
+    """A :class:`PolicyHeader` from its JSON form; anything missing or malformed is a
+    :class:`PolicyLoadError` naming ``source``."""
+    try:
+        values = dict(values)
+        values["observation"] = build(ObservationSettings, values["observation"], f"{source}:observation")
+        values["action"] = build(ActionSettings, values["action"], f"{source}:action")
+        values["default_target"] = tuple(float(v) for v in values["default_target"])
+        header = PolicyHeader(**values)
+    except (KeyError, TypeError, ValueError) as exc:  # ConfigError is a ValueError
+        raise PolicyLoadError(f"{source} has a corrupt policy header ({type(exc).__name__}: {exc})") from None
+    if header.activation not in ACTIVATIONS:
+        raise PolicyLoadError(f"{source} has a corrupt policy header (unknown activation {header.activation!r})")
+    return header
 
 
 def actor_layers(state_dict: dict[str, Any]) -> tuple[list[np.ndarray], list[np.ndarray]]:

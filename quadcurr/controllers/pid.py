@@ -5,7 +5,7 @@ velocity, plus gravity, with its horizontal part limited to ``max_tilt_deg``. It
 is the desired body z axis; its projection on the current body z the collective thrust.
 Inner loop (body frame): PD on the tilt error (the rotation taking body z to the desired z)
 and on the wrapped yaw error, scaled by the inertia into torques. The mixer inverts the
-Crazyflie's thrust/torque map (SPEC §1 motor order and spin) to per-motor thrusts, then RPMs.
+Crazyflie's thrust/torque map (the vehicle's motor order and spins) to per-motor thrusts, then RPMs.
 The control law is the textbook one (as in gym-pybullet-drones' DSLPIDControl); the code is ours.
 """
 
@@ -20,9 +20,6 @@ from quadcurr.configtools import check
 from quadcurr.controllers.inputs import as_batch, batch_targets
 from quadcurr.sim.rotations import euler_to_matrix, wrap_angle
 from quadcurr.vehicle import Vehicle
-
-GRAVITY = 9.8
-
 
 @dataclass(frozen=True)
 class PIDGains:
@@ -83,7 +80,8 @@ class PIDController:
         near = np.linalg.norm(error, axis=1, keepdims=True) < g.integral_zone
         self._integral = np.clip(self._integral + near * error * self.dt, -g.integral_limit, g.integral_limit)
         accel = np.asarray(g.position_p) * error + np.asarray(g.position_i) * self._integral - np.asarray(g.position_d) * s[:, 6:9]
-        accel[:, 2] = np.maximum(accel[:, 2] + GRAVITY, 0.1 * GRAVITY)
+        gravity = self.vehicle.gravity
+        accel[:, 2] = np.maximum(accel[:, 2] + gravity, 0.1 * gravity)
         horizontal = np.linalg.norm(accel[:, :2], axis=1, keepdims=True)
         limit = accel[:, 2:3] * np.tan(np.radians(g.max_tilt_deg))
         accel[:, :2] *= np.minimum(1.0, limit / np.maximum(horizontal, 1e-12))

@@ -11,7 +11,7 @@ from quadcurr.sim import SimSettings, make_simulator
 from quadcurr.task.core import StabilizationTask, StepResult
 from quadcurr.task.domains import InitDomain
 from quadcurr.task.settings import TaskSettings
-from quadcurr.vehicle import Vehicle
+from quadcurr.vehicle import Vehicle, load_vehicle
 
 
 def step_info(result: StepResult, i: int) -> dict[str, Any]:
@@ -44,7 +44,7 @@ class QuadStabilizationEnv(gym.Env):
         task: TaskSettings | None = None,
         domain: InitDomain | None = None,
     ) -> None:
-        self.vehicle = vehicle or Vehicle()
+        self.vehicle = vehicle or load_vehicle()
         self.task = StabilizationTask(
             make_simulator(self.vehicle, sim or SimSettings(), 1),
             self.vehicle,

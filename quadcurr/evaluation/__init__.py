@@ -1,1 +1,1 @@
-"""Evaluating controllers against the specification (SPEC §3)."""
+"""Evaluating controllers against the specification (docs/specification.md §3)."""

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
 
-from quadcurr.configtools import build, to_plain
+from quadcurr.configtools import build, reject_unknown, to_plain
 from quadcurr.controllers import Controller
 from quadcurr.controllers.learned import LearnedPolicy
 from quadcurr.controllers.loading import load_policy
@@ -30,8 +30,8 @@ from quadcurr.evaluation.rollout import Flights
 from quadcurr.evaluation.scenarios import Scenario, load_scenario
 from quadcurr.evaluation.scoring import score_segments, summarize, summarize_groups
 from quadcurr.sim.base import SimSettings
-from quadcurr.training.settings import TrackingSettings
-from quadcurr.training.tracking import Tracker
+from quadcurr.runfiles import SUMMARY_FILE
+from quadcurr.tracking import Tracker, TrackingSettings
 from quadcurr.vehicle import Vehicle
 
 PLOTS = {
@@ -56,8 +56,12 @@ class EvaluationRequest:
     tracking: TrackingSettings
 
 
+EVALUATE_KEYS = {"vehicle", "sim", "scenario", "controller", "policy", "trials", "seed", "backend", "workers", "progress", "mlflow"}
+
+
 def load_request(cfg: DictConfig) -> EvaluationRequest:
     """Validate everything — scenario, controller, policy file — before anything is flown."""
+    reject_unknown(cfg, EVALUATE_KEYS, "")
     vehicle = build(Vehicle, cfg.get("vehicle"), "vehicle")
     backend = cfg.get("backend")
     if backend not in ("pybullet", "vector"):
@@ -117,7 +121,7 @@ def _training_run_id(policy_source: str | None) -> str | None:
         return None
     path = Path(policy_source)
     for folder in (path, path.parent, path.parent.parent):
-        summary = folder / "summary.json"
+        summary = folder / SUMMARY_FILE
         if summary.is_file():
             return json.loads(summary.read_text()).get("mlflow_run_id")
     return None

@@ -1,4 +1,4 @@
-"""The specification's definitions (SPEC §3), so every number in quadcurr means the same.
+"""The specification's definitions (docs/specification.md §3), so every number in quadcurr means the same.
 
 Position error ‖p − p_T‖; yaw error |wrap(ψ − ψ_T)|; settling time = the first time after
 which both errors stay inside their tolerances until the end (∞ if never); steady-state

@@ -3,7 +3,7 @@
 Each scenario turns its trials and a seed into a :class:`FlightPlan`: start states, a target per
 control step, optional velocity kicks, and the *segments* that are scored. A segment is one
 flight's stretch with one target (a robust trial, an inspection waypoint, the time after a
-push); every segment is scored by the same SPEC §3 definitions, measured from its start.
+push); every segment is scored by the same docs/specification.md §3 definitions, measured from its start.
 """
 
 from __future__ import annotations

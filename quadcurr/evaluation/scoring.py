@@ -17,7 +17,7 @@ RESULT_COLUMNS = ["settling_time_s", "pos_error_m", "yaw_error_deg", "max_tilt_d
 
 
 def score_segments(flights: Flights, segments: list[Segment], spec: Spec = Spec()) -> pd.DataFrame:
-    """One row per segment: its group, flight, state at its start, and the SPEC §3 results
+    """One row per segment: its group, flight, state at its start, and the docs/specification.md §3 results
     with times measured from the segment's start."""
     rows = []
     for seg in segments:

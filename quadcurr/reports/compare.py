@@ -11,7 +11,7 @@ from scipy import stats
 from quadcurr.reports.collect import Collected
 
 TOTAL = "total"
-SPEC_SUCCESS = 0.95  # a seed "meets the spec" when ≥ 95 % of its robust trials do (issue 5's bar)
+SPEC_SUCCESS = 0.95  # a seed "meets the spec" when ≥ 95 % of its robust trials do
 
 
 def mean_ci(values: pd.Series) -> tuple[float, float, int]:

@@ -3,17 +3,36 @@
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import Protocol
 
 import numpy as np
 
 from quadcurr.sim import SimSettings, make_simulator
 from quadcurr.sim.rotations import euler_to_quat
-from quadcurr.task.domains import InitDomain
 from quadcurr.vehicle import Vehicle
 
 
+class StartSampler(Protocol):
+    """Anything that draws start states, e.g. an initialization domain."""
+
+    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        """(n, 12) start states."""
+
+
+class AtRest:
+    """Every start hovering at ``height`` above the origin, at rest."""
+
+    def __init__(self, height: float = 1.0) -> None:
+        self.height = height
+
+    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        states = np.zeros((n, 12))
+        states[:, 2] = self.height
+        return states
+
+
 def open_loop_scenarios(
-    vehicle: Vehicle, steps: int, rng: np.random.Generator, random_start: InitDomain
+    vehicle: Vehicle, steps: int, rng: np.random.Generator, random_start: StartSampler
 ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """name -> (start state (12,), RPMs (steps, 4)): hover, roll/pitch/yaw doublets, random.
 
@@ -61,18 +80,18 @@ def backend_agreement(
     settings: SimSettings,
     horizon_s: float,
     seed: int = 0,
-    random_start: InitDomain | None = None,
+    random_start: StartSampler | None = None,
     vector_vehicle: Vehicle | None = None,
 ) -> dict:
     """Largest position and attitude gaps between PyBullet and the vector model.
 
+    ``random_start`` draws where the random-RPM flight starts (default: at rest at (0, 0, 1));
     ``vector_vehicle`` lets a test give the vector model a deliberately wrong vehicle and
     check that the comparison notices.
     """
     steps = int(round(horizon_s * settings.control_hz))
     rng = np.random.default_rng(seed)
-    start_domain = random_start or InitDomain()
-    scenarios = open_loop_scenarios(vehicle, steps, rng, start_domain)
+    scenarios = open_loop_scenarios(vehicle, steps, rng, random_start or AtRest())
     per_scenario = {}
     for name, (start, rpm) in scenarios.items():
         ref = replay(vehicle, replace(settings, backend="pybullet"), start, rpm)

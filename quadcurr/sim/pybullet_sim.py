@@ -8,7 +8,6 @@ before every physics step (PyBullet clears external forces after each ``stepSimu
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import os
 import sys
 import tempfile
@@ -49,16 +48,15 @@ def urdf_text(vehicle: Vehicle) -> str:
 """
 
 
-def write_urdf(vehicle: Vehicle) -> Path:
-    """Write the vehicle's URDF once per parameter set into the temp dir; return its path."""
-    text = urdf_text(vehicle)
-    digest = hashlib.sha1(text.encode()).hexdigest()[:12]
-    path = Path(tempfile.gettempdir()) / f"quadcurr_{vehicle.name}_{digest}.urdf"
-    if not path.exists():
-        tmp = path.with_suffix(f".{np.random.randint(1 << 30)}.tmp")
-        tmp.write_text(text)
-        tmp.replace(path)
-    return path
+@contextlib.contextmanager
+def private_urdf(vehicle: Vehicle) -> Iterator[Path]:
+    """The vehicle's URDF in a fresh directory only this process can read (``mkdtemp`` makes
+    it 0700), removed again on exit: a file at a guessable shared path could be planted or
+    swapped by another user of the machine. PyBullet reads it once, in ``loadURDF``."""
+    with tempfile.TemporaryDirectory(prefix="quadcurr-") as folder:
+        path = Path(folder) / f"{vehicle.name}.urdf"
+        path.write_text(urdf_text(vehicle))
+        yield path
 
 
 @contextlib.contextmanager
@@ -82,23 +80,21 @@ class PyBulletSimulator:
         self.n = n
         self.vehicle = vehicle
         self.settings = settings
-        urdf = str(write_urdf(vehicle))
         self._clients: list[BulletClient] = []
         self._bodies: list[int] = []
-        for _ in range(n):
-            with _stdout_silenced():
-                client = BulletClient(connection_mode=p.DIRECT)
-            client.setGravity(0.0, 0.0, -vehicle.gravity)
-            client.setTimeStep(1.0 / settings.physics_hz)
-            if settings.ground:
-                plane = client.createCollisionShape(p.GEOM_PLANE)
-                client.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=plane)
-            body = client.loadURDF(urdf, [0.0, 0.0, 1.0], flags=p.URDF_USE_INERTIA_FROM_FILE)
-            client.changeDynamics(
-                body, -1, linearDamping=settings.damping, angularDamping=settings.damping
-            )
-            self._clients.append(client)
-            self._bodies.append(body)
+        with private_urdf(vehicle) as urdf:
+            for _ in range(n):
+                with _stdout_silenced():
+                    client = BulletClient(connection_mode=p.DIRECT)
+                client.setGravity(0.0, 0.0, -vehicle.gravity)
+                client.setTimeStep(1.0 / settings.physics_hz)
+                if settings.ground:
+                    plane = client.createCollisionShape(p.GEOM_PLANE)
+                    client.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=plane)
+                body = client.loadURDF(str(urdf), [0.0, 0.0, 1.0], flags=p.URDF_USE_INERTIA_FROM_FILE)
+                client.changeDynamics(body, -1, linearDamping=settings.damping, angularDamping=settings.damping)
+                self._clients.append(client)
+                self._bodies.append(body)
         self._motor_positions = [[m.x, m.y, 0.0] for m in vehicle.motors]
 
     def reset(self, states: np.ndarray, indices: np.ndarray | None = None) -> None:

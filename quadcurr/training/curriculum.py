@@ -2,30 +2,35 @@
 
 A stage is the paper's sub-task: its initialization domain, its task settings (the global
 ``task`` with the stage's overrides), its PPO settings (the global ``ppo`` with overrides)
-and its stop criteria (the stage's own, with the chosen ``budget`` on top).
+and its stop criteria (the stage's own, with the chosen ``budget`` on top). Every key of the
+composed config is checked here, before anything is written: an unknown one fails by name.
 """
 
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from omegaconf import DictConfig, OmegaConf
 
 from quadcurr.config import load_environment
-from quadcurr.configtools import build, to_plain
+from quadcurr.configtools import build, check, reject_unknown, to_plain
+from quadcurr.controllers.checkpoint import OPTIMIZER_TENSORS, POLICY_TENSORS, read_metadata, read_tensors
 from quadcurr.controllers.learned import PolicyHeader
 from quadcurr.controllers.loading import header_for
-from quadcurr.errors import ConfigError
+from quadcurr.errors import ConfigError, PolicyLoadError
 from quadcurr.evaluation.scenarios import Scenario, load_scenario
 from quadcurr.sim.base import SimSettings
 from quadcurr.task.domains import InitDomain
 from quadcurr.task.settings import TaskSettings
-from quadcurr.training.settings import PPOSettings, RunSettings, StopSettings, TrackingSettings
+from quadcurr.tracking import TrackingSettings
+from quadcurr.training.settings import PPOSettings, RunSettings, StopSettings
 from quadcurr.vehicle import Vehicle
 
+TRAIN_KEYS = {"vehicle", "sim", "task", "ppo", "curriculum", "budget", "evaluation", "seed", "resume", "init_from", "progress", "mlflow"}
+CURRICULUM_KEYS = {"name", "stages", "warmup"}
 STAGE_KEYS = {"domain", "task", "ppo", "stop", "enabled"}
 
 
@@ -40,6 +45,30 @@ class Stage:
     def policy_header(self, vehicle: Vehicle) -> PolicyHeader:
         """How this stage's policy observes and acts, for the controller exported from it."""
         return header_for(self.task, vehicle, self.ppo.activation, self.ppo.bounded_mean)
+
+
+@dataclass(frozen=True)
+class Budget:
+    """``budget``: the stop criteria put on top of every stage's own, and the checkpoint period."""
+
+    stop: dict[str, Any] = field(default_factory=dict)  # validated per stage, as part of its stop
+    checkpoint_every: int = 500_000
+
+    def __post_init__(self) -> None:
+        check(self.checkpoint_every > 0, "checkpoint_every", f"must be positive, got {self.checkpoint_every}")
+
+
+@dataclass(frozen=True)
+class EvaluationSettings:
+    """``evaluation``: the scenario a finished curriculum's policy is flown through."""
+
+    scenario: dict[str, Any]  # a scenario config (conf/scenario/), its trials included
+    enabled: bool = True
+    backend: Literal["pybullet", "vector"] = "pybullet"
+    workers: int = 1
+
+    def __post_init__(self) -> None:
+        check(self.workers >= 1, "workers", f"must be a positive integer, got {self.workers}")
 
 
 @dataclass(frozen=True)
@@ -71,24 +100,38 @@ def _merged(base: Any, override: Any) -> Any:
 
 
 def load_plan(cfg: DictConfig) -> TrainPlan:
+    reject_unknown(cfg, TRAIN_KEYS, "")
     vehicle, sim, _ = load_environment(cfg)
     if sim.backend != "vector":
         raise ConfigError("sim.backend", "training runs on the vector backend (PyBullet is for evaluation)")
     curriculum = cfg.get("curriculum")
     if curriculum is None or not curriculum.get("name"):
         raise ConfigError("curriculum", "choose one, e.g. curriculum=three_stage")
-    stages_cfg = curriculum.get("stages") or {}
+    reject_unknown(curriculum, CURRICULUM_KEYS, "curriculum")
+    budget = build(Budget, cfg.get("budget"), "budget")
+    stages = _load_stages(cfg, curriculum.get("stages") or {}, budget)
+    init_from = cfg.get("init_from")
+    if init_from is not None:
+        _check_init_from(Path(init_from), stages[0])
+    run = RunSettings(
+        init_from=None if init_from is None else str(init_from),
+        seed=_seed(cfg.get("seed", 0)),
+        checkpoint_every=budget.checkpoint_every,
+        progress=bool(cfg.get("progress", True)),
+        tracking=build(TrackingSettings, cfg.get("mlflow"), "mlflow"),
+    )
+    return TrainPlan(str(curriculum.name), stages, vehicle, sim, run, _final_evaluation(cfg, sim))
+
+
+def _load_stages(cfg: DictConfig, stages_cfg: Any, budget: Budget) -> tuple[Stage, ...]:
     if len(stages_cfg) == 0:
         raise ConfigError("curriculum.stages", "a curriculum needs at least one stage")
-    budget_stop = (cfg.get("budget") or {}).get("stop") or {}
     stages = []
     for name, stage_cfg in stages_cfg.items():
         key = f"curriculum.stages.{name}"
         if not isinstance(stage_cfg, DictConfig):
             raise ConfigError(key, f"expected a stage definition, got {stage_cfg!r}")
-        unknown = sorted(set(stage_cfg) - STAGE_KEYS)
-        if unknown:
-            raise ConfigError(f"{key}.{unknown[0]}", f"unknown key (known: {', '.join(sorted(STAGE_KEYS))})")
+        reject_unknown(stage_cfg, STAGE_KEYS, key)
         enabled = stage_cfg.get("enabled", True)
         if not isinstance(enabled, bool):
             raise ConfigError(f"{key}.enabled", f"expected true or false, got {enabled!r}")
@@ -102,46 +145,55 @@ def load_plan(cfg: DictConfig) -> TrainPlan:
                 domain=build(InitDomain, stage_cfg.domain, f"{key}.domain"),
                 task=build(TaskSettings, _merged(cfg.get("task"), stage_cfg.get("task")), f"{key}.task"),
                 ppo=build(PPOSettings, _merged(cfg.get("ppo"), stage_cfg.get("ppo")), f"{key}.ppo"),
-                stop=build(StopSettings, _merged(stage_cfg.get("stop"), budget_stop), f"{key}.stop"),
+                stop=build(StopSettings, _merged(stage_cfg.get("stop"), budget.stop), f"{key}.stop"),
             )
         )
     if not stages:
         raise ConfigError("curriculum.stages", "every stage is disabled")
-    dims = {s.task.observation.dim for s in stages}
-    if len(dims) > 1:
-        raise ConfigError(f"curriculum.stages.{stages[-1].name}.task.observation", "all stages must observe the same")
-    checkpoint_every = _int(cfg.get("budget") or {}, "checkpoint_every", "budget.checkpoint_every", 500_000)
-    if checkpoint_every <= 0:
-        raise ConfigError("budget.checkpoint_every", f"must be positive, got {checkpoint_every}")
-    init_from = cfg.get("init_from")
-    if init_from is not None and not Path(init_from).is_file():
-        raise ConfigError("init_from", f"no checkpoint at {init_from}")
-    run = RunSettings(
-        init_from=None if init_from is None else str(init_from),
-        seed=_int(cfg, "seed"),
-        checkpoint_every=checkpoint_every,
-        progress=bool(cfg.get("progress", True)),
-        tracking=build(TrackingSettings, cfg.get("mlflow"), "mlflow"),
-    )
-    return TrainPlan(str(curriculum.name), tuple(stages), vehicle, sim, run, _final_evaluation(cfg, sim))
+    first = stages[0]
+    for stage in stages[1:]:
+        if stage.task.observation.dim != first.task.observation.dim:
+            raise ConfigError(f"curriculum.stages.{stage.name}.task.observation", "all stages must observe the same")
+        for setting, value in stage.ppo.network.items():
+            if value != first.ppo.network[setting]:
+                raise ConfigError(
+                    f"curriculum.stages.{stage.name}.ppo.{setting}",
+                    f"{value!r} differs from stage {first.name}'s {first.ppo.network[setting]!r}: every stage goes on with the networks of the one before",
+                )
+    return tuple(stages)
+
+
+def _check_init_from(path: Path, first: Stage) -> None:
+    """The checkpoint to fine-tune must exist, hold only plain tensors and JSON, and have the
+    first stage's networks."""
+    if not path.is_file():
+        raise ConfigError("init_from", f"no checkpoint at {path}")
+    try:
+        saved = read_metadata(path).network
+        for member in (POLICY_TENSORS, OPTIMIZER_TENSORS):
+            read_tensors(path, member)
+    except PolicyLoadError as exc:
+        raise ConfigError("init_from", str(exc)) from None
+    differ = first.ppo.network_differences(saved)
+    if differ:
+        raise ConfigError(
+            "init_from", f"{path} has other networks than stage {first.name}'s ppo settings ({'; '.join(differ)}); set ppo.* to match"
+        )
 
 
 def _final_evaluation(cfg: Any, sim: SimSettings) -> FinalEvaluation | None:
     values = cfg.get("evaluation")
-    if values is None or not values.get("enabled", True):
+    if values is None:
         return None
-    trials = _int(values, "trials", "evaluation.trials", 30)
-    workers = _int(values, "workers", "evaluation.workers", 1)
-    if trials < 1 or workers < 1:
-        raise ConfigError("evaluation", f"trials and workers must be positive, got {trials} and {workers}")
-    scenario = load_scenario(values.get("scenario"), "evaluation.scenario", trials)
-    backend = values.get("backend", "pybullet")
-    eval_sim = build(SimSettings, {**dataclasses.asdict(sim), "backend": backend}, "evaluation")
-    return FinalEvaluation(scenario, eval_sim, workers)
+    settings = build(EvaluationSettings, values, "evaluation")
+    if not settings.enabled:
+        return None
+    scenario = load_scenario(settings.scenario, "evaluation.scenario")
+    eval_sim = build(SimSettings, {**dataclasses.asdict(sim), "backend": settings.backend}, "evaluation")
+    return FinalEvaluation(scenario, eval_sim, settings.workers)
 
 
-def _int(cfg: Any, name: str, key: str | None = None, default: int = 0) -> int:
-    value = cfg.get(name, default)
+def _seed(value: Any) -> int:
     if isinstance(value, bool) or not isinstance(value, int):
-        raise ConfigError(key or name, f"expected an integer, got {value!r}")
+        raise ConfigError("seed", f"expected an integer, got {value!r}")
     return value

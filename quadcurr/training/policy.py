@@ -1,8 +1,9 @@
 """SB3's MlpPolicy with the Gaussian mean squashed by tanh into the action range.
 
 With an unbounded mean, PPO here pushes the mean of every motor far past the env's [−1, 1]
-clip, after which the executed action no longer depends on the sample and learning freezes
-(LEARNING.md trap 1). A tanh on the mean keeps it inside; exploration noise still adds on top.
+clip (to about ±3 within 1 M samples), after which the executed action no longer depends on
+the sample and learning freezes. A tanh on the mean keeps it inside; exploration noise still
+adds on top.
 """
 
 from __future__ import annotations

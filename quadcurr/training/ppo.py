@@ -1,7 +1,13 @@
-"""Building and re-loading Stable-Baselines3 PPO from :class:`PPOSettings`."""
+"""Building Stable-Baselines3 PPO from :class:`PPOSettings`, and saving and re-loading it
+safely: a learner is always built from the config, and a checkpoint only gives it tensors
+and plain JSON (see ``controllers/checkpoint.py``)."""
 
 from __future__ import annotations
 
+import dataclasses
+import json
+import os
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -11,11 +17,25 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecEnv
 from torch import nn
 
+from quadcurr.controllers.checkpoint import (
+    FORMAT_VERSION,
+    METADATA,
+    OPTIMIZER_TENSORS,
+    POLICY_TENSORS,
+    read_metadata,
+    read_tensors,
+)
+from quadcurr.controllers.learned import PolicyHeader
 from quadcurr.envs.vec_env import QuadVecEnv
+from quadcurr.errors import PolicyLoadError
 from quadcurr.training.policy import BoundedMeanPolicy
 from quadcurr.training.settings import PPOSettings
 
 ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU}
+
+
+class CheckpointMismatch(PolicyLoadError):
+    """A checkpoint's networks differ from the ones the config asks for."""
 
 
 def _hyperparameters(s: PPOSettings) -> dict[str, Any]:
@@ -46,12 +66,39 @@ def new_ppo(env: VecEnv, s: PPOSettings, seed: int) -> PPO:
     return _bootstrap_in_env(model)
 
 
+def check_network(path: Path, s: PPOSettings) -> None:
+    """Refuse the checkpoint at ``path`` unless its networks are the ones ``s`` builds; the
+    error names every setting that differs."""
+    differ = s.network_differences(read_metadata(path).network)
+    if differ:
+        raise CheckpointMismatch(f"{path} was trained with other networks than these ppo settings ({'; '.join(differ)})")
+
+
 def load_ppo(path: Path, env: VecEnv, s: PPOSettings, seed: int) -> PPO:
-    """The learner saved at ``path`` — weights, optimizer state, step count — on a new env,
-    with this stage's PPO hyperparameters."""
-    model = PPO.load(path, env=env, device="cpu", custom_objects=_hyperparameters(s))
-    model.set_random_seed(seed)
-    return _bootstrap_in_env(model)
+    """The learner saved at ``path`` — weights, optimizer state, step count — rebuilt from
+    this stage's settings ``s`` on a new env; nothing stored in the file is executed."""
+    check_network(path, s)
+    model = new_ppo(env, s, seed)
+    try:
+        model.policy.load_state_dict(read_tensors(path, POLICY_TENSORS))
+        model.policy.optimizer.load_state_dict(read_tensors(path, OPTIMIZER_TENSORS))
+    except (RuntimeError, ValueError, KeyError) as exc:
+        raise CheckpointMismatch(f"{path} does not fit this stage's networks ({str(exc).splitlines()[0]})") from None
+    model.num_timesteps = read_metadata(path).num_timesteps
+    model.set_random_seed(seed)  # the stream a fresh learner of this seed would start from
+    return model
+
+
+def save_checkpoint(model: PPO, path: Path, s: PPOSettings, header: PolicyHeader) -> None:
+    """``model`` as an SB3 zip plus ``quadcurr.json`` (step count, networks, policy header),
+    replacing ``path`` in one step so a kill never leaves half a file."""
+    tmp = path.with_name(f".{path.stem}.tmp.zip")
+    model.save(tmp)
+    metadata = {"format": FORMAT_VERSION, "num_timesteps": int(model.num_timesteps), "network": s.network,
+                "policy_header": dataclasses.asdict(header)}  # fmt: skip
+    with zipfile.ZipFile(tmp, "a") as archive:
+        archive.writestr(METADATA, json.dumps(metadata, indent=2))
+    os.replace(tmp, path)
 
 
 def _bootstrap_in_env(model: PPO) -> PPO:

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Literal
 
 from quadcurr.configtools import check
+from quadcurr.tracking import TrackingSettings
 
 
 @dataclass(frozen=True)
@@ -29,7 +31,7 @@ class PPOSettings:
     activation: Literal["tanh", "relu"] = "tanh"
     log_std_init: float = 0.0
     # tanh on the Gaussian mean: SB3's unbounded mean drifts past the [-1, 1] clip and freezes
-    # learning (LEARNING.md trap 1); false gives SB3's stock MlpPolicy.
+    # learning (training/policy.py); false gives SB3's stock MlpPolicy.
     bounded_mean: bool = True
     torch_threads: int = 1
 
@@ -50,6 +52,15 @@ class PPOSettings:
     def rollout_size(self) -> int:
         return self.n_envs * self.n_steps
 
+    @property
+    def network(self) -> dict[str, object]:
+        """What fixes the learner's networks: a checkpoint only loads into the same."""
+        return {"actor": list(self.actor), "critic": list(self.critic), "activation": self.activation, "bounded_mean": self.bounded_mean}
+
+    def network_differences(self, saved: Mapping[str, object]) -> list[str]:
+        """``key: saved …, config …`` for each network setting where ``saved`` differs."""
+        return [f"{key}: checkpoint {saved.get(key)!r}, config {value!r}" for key, value in self.network.items() if saved.get(key) != value]
+
 
 @dataclass(frozen=True)
 class PlateauRule:
@@ -67,15 +78,16 @@ class PlateauRule:
 @dataclass(frozen=True)
 class SpecRule:
     """Periodic deterministic flights from the stage's domain, scored by the spec: stop once
-    ``success_rate`` of them meet it."""
+    ``success_rate`` of them meet it. No defaults: the values in effect are the budget's
+    (``conf/budget/*.yaml``), and a stage that sets a rule of its own sets all of it."""
 
-    every: int = 1_000_000  # timesteps between evaluations
-    trials: int = 64
-    seconds: float = 8.0
-    success_rate: float = 0.95
+    every: int  # timesteps between evaluations
+    trials: int
+    seconds: float
+    success_rate: float
     # Hand on the policy that scored best in these evaluations (the last one included), not
-    # simply the last: more training can lower the success rate (LEARNING.md).
-    keep_best: bool = True
+    # simply the last: more training can lower the success rate while the ECR still rises.
+    keep_best: bool
 
     def __post_init__(self) -> None:
         check(self.every > 0, "every", f"must be positive, got {self.every}")
@@ -111,19 +123,11 @@ class StopSettings:
 
 
 @dataclass(frozen=True)
-class TrackingSettings:
-    """MLflow: ``tracking_uri`` null means ``sqlite:///mlflow.db`` in the working directory,
-    the store a bare ``mlflow ui`` there reads."""
-
-    tracking_uri: str | None = None
-    experiment: str = "quadcurr"
-    enabled: bool = True
-
-
-@dataclass(frozen=True)
 class RunSettings:
+    """What the whole run shares: its seed, checkpoint period, progress bars, MLflow."""
+
     seed: int = 0
     checkpoint_every: int = 500_000
     progress: bool = True
     tracking: TrackingSettings = field(default_factory=TrackingSettings)
-    init_from: str | None = None  # an SB3 checkpoint the first stage starts from (fine-tuning)
+    init_from: str | None = None  # a stage checkpoint (.zip) the first stage starts from (fine-tuning)

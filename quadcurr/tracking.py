@@ -1,4 +1,5 @@
-"""MLflow tracking: a parent run per curriculum, a nested child run per stage.
+"""MLflow tracking, shared by training, evaluation and ``compare``: a parent run per
+curriculum, a nested child run per stage, a run per evaluation.
 
 Runs are addressed by id through ``MlflowClient`` (no global "active run"), so a resumed
 training writes into the very runs it started. ``mlflow`` is imported lazily: it costs
@@ -10,12 +11,21 @@ from __future__ import annotations
 import contextlib
 import fcntl
 from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from quadcurr.training.settings import TrackingSettings
-
 DEFAULT_TRACKING_URI = "sqlite:///mlflow.db"
+
+
+@dataclass(frozen=True)
+class TrackingSettings:
+    """MLflow: ``tracking_uri`` null means ``sqlite:///mlflow.db`` in the working directory,
+    the store a bare ``mlflow ui`` there reads."""
+
+    tracking_uri: str | None = None
+    experiment: str = "quadcurr"
+    enabled: bool = True
 
 
 def flatten(values: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:

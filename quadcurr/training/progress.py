@@ -1,0 +1,75 @@
+"""What a training run has done so far, as ``progress.json``: rewritten atomically at every
+checkpoint, read by ``resume=`` to go on where the run stopped."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from quadcurr.runfiles import PROGRESS_FILE
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Replace ``path`` in one step, so a kill never leaves half a file."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+@dataclass
+class StageProgress:
+    """A stage's running record; saved with each checkpoint so a resume continues it."""
+
+    name: str
+    start_timesteps: int = 0  # the model's cumulative timesteps when the stage began
+    timesteps: int = 0  # over all attempts
+    wall_clock_s: float = 0.0
+    attempt: int = 1
+    attempt_start: int = 0  # stage timesteps when the current attempt began
+    ecr_history: list[tuple[int, float]] = field(default_factory=list)  # (stage timesteps, ECR)
+    last_checkpoint_at: int = 0
+    last_eval_at: int = 0
+    best_score: tuple[float, float] | None = None  # (success rate, −median position error)
+    best_at: int | None = None
+    stop_reason: str | None = None
+    run_id: str | None = None
+
+    @property
+    def final_ecr(self) -> float | None:
+        return self.ecr_history[-1][1] if self.ecr_history else None
+
+    @property
+    def end_timesteps(self) -> int:
+        """The model's cumulative timesteps where this stage ended (or stands now)."""
+        return self.start_timesteps + self.timesteps
+
+
+@dataclass
+class RunState:
+    """``progress.json``: the MLflow parent run and each started stage's record."""
+
+    parent_run_id: str | None
+    stages: list[StageProgress]
+    started_at: float
+
+    def save(self, run_dir: Path) -> None:
+        data = {
+            "parent_run_id": self.parent_run_id,
+            "started_at": self.started_at,
+            "stages": [dataclasses.asdict(s) for s in self.stages],
+        }
+        write_atomic(run_dir / PROGRESS_FILE, json.dumps(data, indent=2))
+
+    @classmethod
+    def load(cls, run_dir: Path) -> RunState:
+        data = json.loads((run_dir / PROGRESS_FILE).read_text())
+        stages = []
+        for s in data["stages"]:
+            s["ecr_history"] = [tuple(p) for p in s["ecr_history"]]
+            if s.get("best_score") is not None:
+                s["best_score"] = tuple(s["best_score"])
+            stages.append(StageProgress(**s))
+        return cls(data["parent_run_id"], stages, data["started_at"])

@@ -1,0 +1,259 @@
+"""One curriculum stage, top to bottom: attempts, PPO learning, spec checks, keep-best, the
+stop rules, periodic checkpoints and the handoff of the stage's final policy.
+
+PPO learns inside Stable-Baselines3's ``learn`` loop; a :class:`RolloutMonitor` reports each
+finished rollout back here (:meth:`StageRun.after_rollout`), and everything that decides what
+happens next lives in this module.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from quadcurr.controllers.learned import LearnedPolicy
+from quadcurr.controllers.loading import policy_from_state_dict
+from quadcurr.envs.vec_env import QuadVecEnv
+from quadcurr.evaluation.metrics import trial_metrics
+from quadcurr.evaluation.rollout import fly
+from quadcurr.runfiles import BEST, CHECKPOINT, FINAL, POLICY_FILE
+from quadcurr.sim import make_simulator
+from quadcurr.training.curriculum import Stage, TrainPlan
+from quadcurr.training.monitor import RolloutMonitor
+from quadcurr.training.ppo import load_ppo, new_ppo, save_checkpoint
+from quadcurr.training.progress import StageProgress
+
+EVAL_SEED = 12345  # the spec checks fly the same starts at every check
+
+
+def plateau_reached(history: list[tuple[int, float]], window: int, tolerance: float) -> bool:
+    """ECR stable over the last ``window`` timesteps (the history must span the window)."""
+    if not history or history[-1][0] - history[0][0] < window:
+        return False
+    recent = [ecr for t, ecr in history if t >= history[-1][0] - window]
+    spread = max(recent) - min(recent)
+    return spread <= tolerance * abs(float(np.mean(recent)))
+
+
+def spec_success_rate(plan: TrainPlan, stage: Stage, policy: LearnedPolicy) -> dict[str, float]:
+    """Deterministic flights from the stage's domain, scored by the specification."""
+    rule = stage.stop.spec
+    assert rule is not None
+    sim = make_simulator(plan.vehicle, plan.sim, rule.trials)
+    starts = stage.domain.sample(np.random.default_rng(EVAL_SEED), rule.trials)
+    targets = np.tile(np.asarray(stage.task.target.as_array()), (rule.trials, 1))
+    flights = fly(sim, policy, starts, targets, int(round(rule.seconds / plan.sim.dt)))
+    sim.close()
+    results = trial_metrics(flights.t, flights.states, flights.targets)
+    return {
+        "eval/success_rate": float(results["success"].mean()),
+        "eval/pos_error_m_median": float(np.median(results["pos_error_m"])),
+        "eval/yaw_error_deg_median": float(np.median(results["yaw_error_deg"])),
+    }
+
+
+class StageRun:
+    """Runs ``stage`` (index ``index`` of ``plan``) in ``stage_dir`` from ``first_policy``
+    (None: from scratch), continuing ``record`` where a resumed run left it.
+
+    ``log_metrics(values, step)`` and ``save_progress()`` are the runner's: where metrics go
+    and how the run's progress file is written.
+    """
+
+    def __init__(
+        self,
+        plan: TrainPlan,
+        index: int,
+        record: StageProgress,
+        stage_dir: Path,
+        first_policy: Path | None,
+        log_metrics: Callable[[dict[str, float], int], None],
+        save_progress: Callable[[], None],
+    ) -> None:
+        self.plan, self.index, self.stage = plan, index, plan.stages[index]
+        self.record, self.stage_dir, self.first_policy = record, stage_dir, first_policy
+        self.log_metrics, self.save_progress = log_metrics, save_progress
+        self.model: Any = None
+        self._clock = 0.0
+
+    # the stage ------------------------------------------------------------------------------
+    def run(self) -> None:
+        """Attempt after attempt while the spec check fails at the cap, then hand on the
+        stage's final policy (``final.zip`` and ``policy.npz``)."""
+        stage, record = self.stage, self.record
+        while True:
+            last_success = self._attempt()
+            if not self._start_over(last_success):
+                break
+        record.stop_reason = record.stop_reason or "max_timesteps"
+        final = self.stage_dir / FINAL
+        if self._keep_best:
+            if (self.stage_dir / BEST).exists():
+                os.replace(self.stage_dir / BEST, final)
+            elif not final.exists():  # (a finish interrupted after the move keeps it)
+                self._save(FINAL)
+        else:
+            self._save(FINAL)
+        policy = policy_from_state_dict(_read_policy_tensors(final), stage.policy_header(self.plan.vehicle))
+        policy.save(self.stage_dir / POLICY_FILE)
+        (self.stage_dir / CHECKPOINT).unlink(missing_ok=True)
+        self.save_progress()
+
+    @property
+    def _keep_best(self) -> bool:
+        return self.stage.stop.spec is not None and self.stage.stop.spec.keep_best
+
+    @property
+    def _attempt_timesteps(self) -> int:
+        return self.record.timesteps - self.record.attempt_start
+
+    # one attempt ----------------------------------------------------------------------------
+    def _attempt(self) -> float | None:
+        """Learn from the attempt's checkpoint if there is one, else from the stage's first
+        policy, until a stop rule or the cap. Returns, where it can matter, the spec success
+        rate of the policy the attempt ended with."""
+        stage, record = self.stage, self.record
+        self._clock = time.perf_counter()  # the stage's wall-clock includes building and loading
+        torch.set_num_threads(stage.ppo.torch_threads)
+        # A distinct, reproducible stream per stage and attempt.
+        seed = self.plan.run.seed * 1000 + self.index + 100 * (record.attempt - 1)
+        env = QuadVecEnv(stage.ppo.n_envs, self.plan.vehicle, self.plan.sim, stage.task, stage.domain, seed)
+        if (self.stage_dir / CHECKPOINT).exists():
+            self.model = load_ppo(self.stage_dir / CHECKPOINT, env, stage.ppo, seed)
+        elif self.first_policy is None:
+            self.model = new_ppo(env, stage.ppo, seed)
+        else:
+            self.model = load_ppo(self.first_policy, env, stage.ppo, seed)
+        if not (self.stage_dir / CHECKPOINT).exists():
+            self.model.num_timesteps = record.end_timesteps
+        monitor = RolloutMonitor(self._at_start, self.after_rollout, env.task.max_steps, self._progress_bar_label())
+        remaining = stage.stop.max_timesteps - self._attempt_timesteps
+        try:
+            self.model.learn(total_timesteps=remaining, callback=monitor, reset_num_timesteps=False)
+        except KeyboardInterrupt:
+            self._save(CHECKPOINT)
+            raise
+        record.timesteps = self.model.num_timesteps - record.start_timesteps
+        last_success = None
+        spec = stage.stop.spec
+        if spec is not None and (spec.keep_best or record.stop_reason is None):
+            # The last policy competes for best, or decides a new attempt: PPO updated it
+            # once more after the last check.
+            last_success = self._spec_check()
+        self._count_time()
+        env.close()
+        return last_success
+
+    def _at_start(self) -> bool:
+        """Before the first rollout of an attempt; False stops it at once. With keep-best the
+        policy handed on competes for best too; if it meets the spec already, the stage has
+        nothing left to learn."""
+        spec = self.stage.stop.spec
+        if spec is not None and spec.keep_best and self.record.best_score is None:
+            success = self._spec_check()
+            if self.record.timesteps >= self.stage.stop.min_timesteps and success >= spec.success_rate:
+                self.record.stop_reason = "spec_reached"
+        return self.record.stop_reason is None
+
+    def after_rollout(self, metrics: dict[str, float]) -> bool:
+        """After each rollout (before PPO updates on it): book-keeping, the stop rules, the
+        periodic checkpoint. Returns whether to go on."""
+        stop, record = self.stage.stop, self.record
+        previous = record.timesteps
+        record.timesteps = self.model.num_timesteps - record.start_timesteps
+        elapsed = self._count_time()
+        metrics |= {
+            "stage_timesteps": record.timesteps,
+            "wall_clock_s": record.wall_clock_s,
+            "samples_per_s": (record.timesteps - previous) / max(elapsed, 1e-9),
+        }
+        if "ecr" in metrics:
+            record.ecr_history.append((record.timesteps, metrics["ecr"]))
+        success = None
+        if stop.spec is not None and record.timesteps - record.last_eval_at >= stop.spec.every:
+            record.last_eval_at = record.timesteps
+            success, result = self._spec_check(log=False)
+            metrics |= result
+        if record.timesteps >= stop.min_timesteps and record.stop_reason is None:
+            if stop.plateau is not None and plateau_reached(record.ecr_history, stop.plateau.window, stop.plateau.tolerance):
+                record.stop_reason = "ecr_plateau"
+            elif stop.spec is not None and success is not None and success >= stop.spec.success_rate:
+                record.stop_reason = "spec_reached"
+        self.log_metrics(metrics, self.model.num_timesteps)
+        if record.timesteps - record.last_checkpoint_at >= self.plan.run.checkpoint_every:
+            record.last_checkpoint_at = record.timesteps
+            self._save(CHECKPOINT)
+        return record.stop_reason is None
+
+    def _spec_check(self, log: bool = True) -> Any:
+        """Score the current policy on the stage's spec check; with keep-best, a new best is
+        saved as ``best.zip``. Logs the result (or, with ``log=False``, returns it too, for the
+        caller to log with its own metrics). Returns the success rate."""
+        policy = policy_from_state_dict(self.model.policy.state_dict(), self.stage.policy_header(self.plan.vehicle))
+        result = spec_success_rate(self.plan, self.stage, policy)
+        success = result["eval/success_rate"]
+        score = (success, -result["eval/pos_error_m_median"])
+        if self._keep_best and (self.record.best_score is None or score > self.record.best_score):
+            self.record.best_score, self.record.best_at = score, self.record.timesteps
+            self._save(BEST)
+        if not log:
+            return success, result
+        self.log_metrics(result, self.model.num_timesteps)
+        return success
+
+    def _start_over(self, last_success: float | None) -> bool:
+        """After an attempt that reached the cap: begin the next one if the spec check failed
+        and attempts are left. The old checkpoint goes first, so a resume never mixes them."""
+        stage, record = self.stage, self.record
+        spec = stage.stop.spec
+        if record.stop_reason is not None or spec is None or last_success is None or record.attempt >= stage.stop.attempts:
+            return False
+        # with keep_best, the best score already counts the last policy
+        score = record.best_score[0] if spec.keep_best and record.best_score is not None else last_success
+        if score >= spec.success_rate:
+            return False
+        (self.stage_dir / CHECKPOINT).unlink(missing_ok=True)
+        record.attempt += 1
+        record.attempt_start = record.last_eval_at = record.last_checkpoint_at = record.timesteps
+        self.save_progress()
+        self.log_metrics({"attempt": record.attempt}, self.model.num_timesteps)
+        print(
+            f"stage {stage.name}: spec not met within {stage.stop.max_timesteps:,} steps; attempt "
+            f"{record.attempt} of {stage.stop.attempts} starts over from the stage's first policy",
+            file=sys.stderr,
+        )
+        return True
+
+    # helpers --------------------------------------------------------------------------------
+    def _save(self, name: str) -> None:
+        """The learner and the progress that goes with it (its step count, best score)."""
+        save_checkpoint(self.model, self.stage_dir / name, self.stage.ppo, self.stage.policy_header(self.plan.vehicle))
+        self.save_progress()
+
+    def _count_time(self) -> float:
+        """Add the time since the last call to the stage's wall-clock; return it."""
+        now = time.perf_counter()
+        elapsed, self._clock = now - self._clock, now
+        self.record.wall_clock_s += elapsed
+        return elapsed
+
+    def _progress_bar_label(self) -> tuple[str, int, int] | None:
+        """(label, total, done) for the attempt's progress bar, or None without one."""
+        if not self.plan.run.progress:
+            return None
+        record, stop = self.record, self.stage.stop
+        attempt = f" (attempt {record.attempt}/{stop.attempts})" if record.attempt > 1 else ""
+        return f"stage {self.stage.name}{attempt}", stop.max_timesteps, self._attempt_timesteps
+
+
+def _read_policy_tensors(path: Path) -> dict[str, Any]:
+    from quadcurr.controllers.checkpoint import POLICY_TENSORS, read_tensors
+
+    return read_tensors(path, POLICY_TENSORS)

@@ -1,0 +1,144 @@
+"""Checkpoints load safely: tensors and plain JSON only, networks checked against the config,
+and a stage checkpoint copied anywhere still loads as a policy."""
+
+from __future__ import annotations
+
+import base64
+import json
+import pickle
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from omegaconf import DictConfig
+
+from quadcurr import load_policy
+from quadcurr.controllers.checkpoint import METADATA, POLICY_TENSORS
+from quadcurr.envs.vec_env import QuadVecEnv
+from quadcurr.errors import ConfigError, PolicyLoadError
+from quadcurr.training.curriculum import load_plan
+from quadcurr.training.ppo import CheckpointMismatch, load_ppo
+from quadcurr.training.runner import train
+
+
+class Payload:
+    """Unpickling this creates ``marker``: proof that a file's code ran."""
+
+    def __init__(self, marker: Path) -> None:
+        self.marker = marker
+
+    def __reduce__(self):  # type: ignore[no-untyped-def]
+        return (Path.touch, (self.marker,))
+
+
+def smoke(composer, tmp_path: Path, *overrides: str) -> DictConfig:
+    return composer(
+        "train",
+        ["budget=smoke", "curriculum=one_stage", "progress=false", "mlflow.enabled=false", "evaluation.enabled=false", *overrides],
+    )
+
+
+@pytest.fixture
+def final_zip(composer, tmp_path: Path) -> Path:
+    train(smoke(composer, tmp_path), tmp_path / "first")
+    return tmp_path / "first" / "1_omega3" / "final.zip"
+
+
+def replaced(source: Path, target: Path, member: str, data: bytes) -> Path:
+    """A copy of the zip ``source`` at ``target`` with ``member``'s bytes replaced."""
+    with zipfile.ZipFile(source) as old, zipfile.ZipFile(target, "w") as new:
+        for item in old.infolist():
+            new.writestr(item, data if item.filename == member else old.read(item.filename))
+    return target
+
+
+def test_a_pickle_payload_in_the_tensors_is_refused_not_run(final_zip: Path, tmp_path: Path, composer) -> None:
+    marker = tmp_path / "pwned"
+    planted = replaced(final_zip, tmp_path / "planted.zip", POLICY_TENSORS, pickle.dumps(Payload(marker)))
+    with pytest.raises(PolicyLoadError) as info:
+        load_policy(planted)
+    assert "\n" not in str(info.value) and "policy.pth is not a plain tensor file" in str(info.value)
+    with pytest.raises(ConfigError) as refused:
+        train(smoke(composer, tmp_path, f"init_from={planted}"), tmp_path / "run")
+    assert refused.value.key == "init_from" and "\n" not in str(refused.value)
+    assert not (tmp_path / "run").exists()
+    assert not marker.exists()
+
+
+def test_a_pickle_payload_in_sb3_data_is_never_read(final_zip: Path, tmp_path: Path, composer) -> None:
+    """SB3's ``data`` member holds pickled objects that ``PPO.load`` runs; quadcurr never reads
+    it, so a checkpoint with a planted one trains as if it were not there."""
+    marker = tmp_path / "pwned"
+    with zipfile.ZipFile(final_zip) as archive:
+        data = json.loads(archive.read("data"))
+    data["policy_kwargs"] = {":serialized:": base64.b64encode(pickle.dumps(Payload(marker))).decode()}
+    planted = replaced(final_zip, tmp_path / "planted.zip", "data", json.dumps(data).encode())
+    load_policy(planted)
+    summary = train(smoke(composer, tmp_path, f"init_from={planted}"), tmp_path / "run")
+    assert summary["stages"][0]["timesteps"] > 0
+    assert not marker.exists()
+    # the payload is live: Stable-Baselines3's own loader runs it
+    script = f"from stable_baselines3 import PPO\ntry:\n    PPO.load({str(planted)!r}, device='cpu')\nexcept Exception:\n    pass"
+    subprocess.run([sys.executable, "-c", script], check=True, capture_output=True)
+    assert marker.exists()
+
+
+def test_a_checkpoint_with_other_networks_is_refused_by_name(final_zip: Path, tmp_path: Path, composer) -> None:
+    """ppo=paper trains SB3's stock policy (no tanh on the mean); loading it where the config
+    builds a bounded mean must fail, naming the setting, before anything is written."""
+    train(smoke(composer, tmp_path, "ppo.bounded_mean=false", "ppo.activation=relu"), tmp_path / "stock")
+    stock = tmp_path / "stock" / "1_omega3" / "final.zip"
+    with pytest.raises(ConfigError) as info:
+        load_plan(smoke(composer, tmp_path, f"init_from={stock}"))
+    assert info.value.key == "init_from"
+    assert "bounded_mean: checkpoint False, config True" in str(info.value) and "activation: checkpoint 'relu'" in str(info.value)
+    plan = load_plan(smoke(composer, tmp_path))
+    stage = plan.stages[0]
+    env = QuadVecEnv(stage.ppo.n_envs, plan.vehicle, plan.sim, stage.task, stage.domain, 0)
+    with pytest.raises(CheckpointMismatch, match="bounded_mean"):
+        load_ppo(stock, env, stage.ppo, 0)
+    # the exported policy keeps the networks it was trained with
+    assert load_policy(stock).header.bounded_mean is False and load_policy(stock).header.activation == "relu"
+    assert load_ppo(final_zip, env, stage.ppo, 0).num_timesteps == json.loads(zipfile.ZipFile(final_zip).read(METADATA))["num_timesteps"]
+
+
+def test_a_stage_checkpoint_loads_anywhere(final_zip: Path, tmp_path: Path) -> None:
+    """No config.yaml beside it, no curriculum re-validated: the checkpoint says how it acts."""
+    alone = tmp_path / "elsewhere" / "policy.zip"
+    alone.parent.mkdir()
+    shutil.copy(final_zip, alone)
+    expected = load_policy(final_zip.parent / "policy.npz")
+    got = load_policy(alone)
+    for a, b in zip(expected.weights, got.weights):
+        np.testing.assert_array_equal(a, b)
+    assert got.header == expected.header
+
+
+def test_a_finetuned_run_copied_elsewhere_loads_its_stage_checkpoints(final_zip: Path, tmp_path: Path, composer) -> None:
+    train(smoke(composer, tmp_path, f"init_from={final_zip}"), tmp_path / "tuned")
+    shutil.rmtree(tmp_path / "first")  # init_from no longer exists, as on another machine
+    moved = tmp_path / "copied"
+    shutil.move(tmp_path / "tuned", moved)
+    assert load_policy(moved / "1_omega3" / "final.zip").weights
+    assert load_policy(moved).weights  # summary.json names its policy relative to the run
+
+
+def test_a_corrupt_policy_header_is_a_policy_load_error(final_zip: Path, tmp_path: Path) -> None:
+    with zipfile.ZipFile(final_zip) as archive:
+        metadata = json.loads(archive.read(METADATA))
+    del metadata["policy_header"]["observation"]
+    broken = replaced(final_zip, tmp_path / "broken.zip", METADATA, json.dumps(metadata).encode())
+    with pytest.raises(PolicyLoadError, match="corrupt policy header"):
+        load_policy(broken)
+    npz = tmp_path / "policy.npz"
+    with np.load(final_zip.parent / "policy.npz") as data:
+        arrays = {k: data[k] for k in data.files}
+    header = json.loads(str(arrays.pop("header")))
+    header["activation"] = 3
+    np.savez(npz, header=np.array(json.dumps(header)), **arrays)
+    with pytest.raises(PolicyLoadError, match="corrupt policy header"):
+        load_policy(npz)
