@@ -43,6 +43,27 @@ def test_bad_values_name_their_key(composer, override: str, key: str) -> None:
     assert key in str(info.value)
 
 
+def test_the_vehicle_config_is_the_one_source_of_its_parameters(composer) -> None:
+    """No value is repeated as a code default: a Vehicle needs every one from the config, and
+    ``load_vehicle`` (outside Hydra) is what ``vehicle=cf2x`` composes."""
+    from quadcurr.vehicle import Vehicle, load_vehicle
+
+    with pytest.raises(TypeError):
+        Vehicle()  # type: ignore[call-arg]
+    composed, _, _ = load_environment(composer("bench"))
+    assert load_vehicle("cf2x") == composed
+    cfg = composer("bench", ["+vehicle.arm=0.04"])
+    with pytest.raises(ConfigError, match="vehicle.arm"):
+        load_environment(cfg)
+
+
+def test_bench_rejects_unknown_top_level_keys() -> None:
+    result = subprocess.run(
+        [sys.executable, "-m", "quadcurr.cli", "bench", "+foo=1"], capture_output=True, text=True, timeout=120
+    )
+    assert result.returncode == 2 and "invalid config 'foo': unknown key" in result.stderr
+
+
 def test_wrong_number_of_motors(composer) -> None:
     cfg = composer("bench", ["vehicle.motors=[{x: 0.03, y: 0.0, spin: 1}, {x: -0.03, y: 0.0, spin: -1}]"])
     with pytest.raises(ConfigError, match="vehicle.motors.*4 motors"):

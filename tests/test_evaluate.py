@@ -78,6 +78,7 @@ def test_inspection_with_pid_reports_every_waypoint(tmp_path: Path) -> None:
         (["controller=pid", "backend=gpu"], "backend"),
         (["controller=pid", "controller.tilt_p=fast"], "controller.tilt_p"),
         (["controller=pid", "policy=x"], "policy"),
+        (["controller=pid", "+foo=1"], "invalid config 'foo': unknown key"),
     ],
 )
 def test_bad_input_is_one_line_before_anything_flies(tmp_path: Path, overrides: list[str], message: str) -> None:

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pybullet as p
@@ -138,3 +140,29 @@ def test_reset_rejects_nan_states(vehicle: Vehicle, sim_settings: SimSettings) -
     bad[0, 4] = np.nan
     with pytest.raises(ValueError, match="NaN"):
         sim.reset(bad)
+
+
+def test_pybullet_writes_its_urdf_privately_and_leaves_nothing(vehicle: Vehicle, tmp_path: Path, monkeypatch) -> None:
+    """A URDF at a guessable shared path could be planted by another user: it goes into a
+    fresh 0700 directory that is gone once the bodies are loaded."""
+    import stat
+    import tempfile
+
+    from quadcurr.sim import pybullet_sim
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    seen: list[tuple[int, bool]] = []
+    original = pybullet_sim.private_urdf
+
+    @contextlib.contextmanager
+    def watched(v):  # type: ignore[no-untyped-def]
+        with original(v) as path:
+            seen.append((stat.S_IMODE(path.parent.stat().st_mode), path.exists()))
+            yield path
+
+    monkeypatch.setattr(pybullet_sim, "private_urdf", watched)
+    sim = make_simulator(vehicle, SimSettings(backend="pybullet"), 2)
+    sim.step(np.full((2, 4), vehicle.hover_rpm))
+    sim.close()
+    assert seen == [(0o700, True)]
+    assert list(tmp_path.iterdir()) == []

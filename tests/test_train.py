@@ -311,3 +311,14 @@ def test_resume_after_a_kill_between_attempts_starts_the_new_attempt_afresh(
     summary = train(cfg, tmp_path / "unused")
     assert [(path, seed, start) for path, seed, start in loads] == [(first_policy, 100, 4096)]
     assert summary["stages"][0]["attempts"] == 2 and summary["total_timesteps"] == 8192
+
+
+def test_every_stage_runs_with_its_own_torch_threads(composer, tmp_path: Path, monkeypatch) -> None:
+    calls: list[int] = []
+    monkeypatch.setattr(stage_module.torch, "set_num_threads", calls.append)
+    cfg = smoke_cfg(
+        composer, tmp_path, "curriculum=skip_omega2", "curriculum.warmup=false", "mlflow.enabled=false",
+        "evaluation.enabled=false", "+curriculum.stages.omega3.ppo.torch_threads=2",
+    )  # fmt: skip
+    train(cfg, tmp_path / "run")
+    assert calls == [1, 2]

@@ -11,14 +11,18 @@ from omegaconf import DictConfig
 from quadcurr.commands.common import CONFIG_PATH, run_reporting_errors
 
 
+BENCH_KEYS = {"vehicle", "sim", "task", "domain", "ppo_presets", "out", "seed", "min_seconds", "vector_n_envs", "agreement_horizon_s", "ppo_rollouts"}
+
+
 def bench(cfg: DictConfig) -> dict:
     from quadcurr.bench import ppo_rate, pybullet_rate, vector_rate
     from quadcurr.config import load_domain, load_environment
-    from quadcurr.configtools import build
+    from quadcurr.configtools import build, reject_unknown
     from quadcurr.errors import ConfigError
     from quadcurr.sim.agreement import backend_agreement
     from quadcurr.training.settings import PPOSettings
 
+    reject_unknown(cfg, BENCH_KEYS, "")
     vehicle, sim, task = load_environment(cfg)
     domain = load_domain(cfg.domain, "domain")
     presets = {name: build(PPOSettings, values, f"ppo_presets.{name}") for name, values in cfg.ppo_presets.items()}
