@@ -37,9 +37,14 @@ def pybullet_rate(
 
 
 def vector_rate(
-    vehicle: Vehicle, sim: SimSettings, task: TaskSettings, domain: InitDomain, n_envs: int,
-    min_seconds: float, seed: int,
-) -> float:  # fmt: skip
+    vehicle: Vehicle,
+    sim: SimSettings,
+    task: TaskSettings,
+    domain: InitDomain,
+    n_envs: int,
+    min_seconds: float,
+    seed: int,
+) -> float:
     """Env steps/s (summed over drones) of the training ``VecEnv`` under random actions."""
     env = QuadVecEnv(n_envs, vehicle, replace(sim, backend="vector"), task, domain, seed)
     rng = np.random.default_rng(seed)
@@ -54,9 +59,14 @@ def vector_rate(
 
 
 def ppo_rate(
-    vehicle: Vehicle, sim: SimSettings, task: TaskSettings, domain: InitDomain, ppo: PPOSettings,
-    rollouts: int, seed: int,
-) -> float:  # fmt: skip
+    vehicle: Vehicle,
+    sim: SimSettings,
+    task: TaskSettings,
+    domain: InitDomain,
+    ppo: PPOSettings,
+    rollouts: int,
+    seed: int,
+) -> float:
     """Samples/s of PPO learning on the vector env: ``rollouts`` rollouts and updates, timed
     after a first untimed one (torch warm-up, kernel compile)."""
     import torch

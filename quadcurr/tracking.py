@@ -78,9 +78,7 @@ class Tracker:
                 client = MlflowClient(tracking_uri=uri)
                 experiment = client.get_experiment_by_name(self.settings.experiment)
                 self._experiment_id = (
-                    experiment.experiment_id
-                    if experiment is not None
-                    else client.create_experiment(self.settings.experiment)
+                    experiment.experiment_id if experiment is not None else client.create_experiment(self.settings.experiment)
                 )
             self._client = client
         return self._client

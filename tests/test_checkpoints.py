@@ -38,7 +38,14 @@ class Payload:
 def smoke(composer, tmp_path: Path, *overrides: str) -> DictConfig:
     return composer(
         "train",
-        ["budget=smoke", "curriculum=one_stage", "progress=false", "mlflow.enabled=false", "evaluation.enabled=false", *overrides],
+        [
+            "budget=smoke",
+            "curriculum=one_stage",
+            "progress=false",
+            "mlflow.enabled=false",
+            "evaluation.enabled=false",
+            *overrides,
+        ],
     )
 
 
@@ -103,7 +110,10 @@ def test_a_checkpoint_with_other_networks_is_refused_by_name(final_zip: Path, tm
         load_ppo(stock, env, stage.ppo, 0)
     # the exported policy keeps the networks it was trained with
     assert load_policy(stock).header.bounded_mean is False and load_policy(stock).header.activation == "relu"
-    assert load_ppo(final_zip, env, stage.ppo, 0).num_timesteps == json.loads(zipfile.ZipFile(final_zip).read(METADATA))["num_timesteps"]
+    assert (
+        load_ppo(final_zip, env, stage.ppo, 0).num_timesteps
+        == json.loads(zipfile.ZipFile(final_zip).read(METADATA))["num_timesteps"]
+    )
 
 
 def test_a_stage_checkpoint_loads_anywhere(final_zip: Path, tmp_path: Path) -> None:

@@ -27,8 +27,14 @@ def test_mean_ci_is_the_student_t_interval() -> None:
 def test_compare_tabulates_seeds_of_each_curriculum(tmp_path: Path) -> None:
     uri = f"sqlite:///{tmp_path}/mlflow.db"
     for seed in (0, 1):
-        result = cli("train", "budget=smoke", "progress=false", f"seed={seed}", f"mlflow.tracking_uri={uri}",
-                     f"hydra.run.dir={tmp_path}/run{seed}")  # fmt: skip
+        result = cli(
+            "train",
+            "budget=smoke",
+            "progress=false",
+            f"seed={seed}",
+            f"mlflow.tracking_uri={uri}",
+            f"hydra.run.dir={tmp_path}/run{seed}",
+        )
         assert result.returncode == 0, result.stderr
     result = cli("compare", f"mlflow.tracking_uri={uri}", f"hydra.run.dir={tmp_path}/cmp")
     assert result.returncode == 0, result.stderr
@@ -38,8 +44,10 @@ def test_compare_tabulates_seeds_of_each_curriculum(tmp_path: Path) -> None:
     assert total["seeds"] == 2 and total["samples_mean"] == pytest.approx(4 * 4096, rel=0.5)
     assert 0.0 <= total["robust_success_rate_mean"] <= 1.0
     assert "| three_stage | total | 2 |" in (tmp_path / "cmp" / "table.md").read_text()
-    successes = [json.loads((tmp_path / f"run{seed}" / "evaluation" / "metrics.json").read_text())["overall"]["success_rate"]
-                 for seed in (0, 1)]  # fmt: skip
+    successes = [
+        json.loads((tmp_path / f"run{seed}" / "evaluation" / "metrics.json").read_text())["overall"]["success_rate"]
+        for seed in (0, 1)
+    ]
     assert total["robust_success_rate_mean"] == pytest.approx(sum(successes) / 2)
     assert total["seeds_meeting_spec"] == sum(s >= 0.95 for s in successes)
     assert (tmp_path / "cmp" / "ecr.png").stat().st_size > 10_000

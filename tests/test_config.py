@@ -53,7 +53,7 @@ def test_the_vehicle_config_is_the_one_source_of_its_parameters(composer) -> Non
     composed, _, _ = load_environment(composer("bench"))
     assert load_vehicle("cf2x") == composed
     cfg = composer("bench", ["+vehicle.arm=0.04"])
-    with pytest.raises(ConfigError, match="vehicle.arm"):
+    with pytest.raises(ConfigError, match=r"vehicle\.arm"):
         load_environment(cfg)
 
 
@@ -66,22 +66,39 @@ def test_bench_rejects_unknown_top_level_keys() -> None:
 
 def test_wrong_number_of_motors(composer) -> None:
     cfg = composer("bench", ["vehicle.motors=[{x: 0.03, y: 0.0, spin: 1}, {x: -0.03, y: 0.0, spin: -1}]"])
-    with pytest.raises(ConfigError, match="vehicle.motors.*4 motors"):
+    with pytest.raises(ConfigError, match=r"vehicle\.motors.*4 motors"):
         load_environment(cfg)
 
 
 def test_annulus_needs_inner_below_outer(composer) -> None:
     cfg = composer("bench", ["domain.position.shape=annulus", "+domain.position.inner_radius=3.0"])
-    with pytest.raises(ConfigError, match="domain.position.inner_radius"):
+    with pytest.raises(ConfigError, match=r"domain\.position\.inner_radius"):
         load_domain(cfg.domain, "domain")
 
 
 def test_cli_reports_bad_config_in_one_line_and_exits_2() -> None:
     result = subprocess.run(
         [sys.executable, "-m", "quadcurr.cli", "bench", "sim.backend=gpu"],
-        capture_output=True, text=True, timeout=120,
-    )  # fmt: skip
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert result.returncode == 2
     assert "invalid config 'sim.backend'" in result.stderr
     assert "Traceback" not in result.stderr
     assert result.stdout == ""
+
+
+def test_the_shipped_policy_was_trained_by_todays_default(composer) -> None:
+    """`make train` (seed 0) composes the very config the shipped policy was trained with, and
+    that config validates: the shipped files cannot drift from the code."""
+    from pathlib import Path
+
+    from omegaconf import OmegaConf
+
+    from quadcurr.training.curriculum import load_plan
+
+    shipped = OmegaConf.load(Path(__file__).parent.parent / "quadcurr" / "pretrained" / "config.yaml")
+    load_plan(shipped)
+    default = OmegaConf.to_container(composer("train", ["progress=false"]), resolve=True)
+    assert default == OmegaConf.to_container(shipped, resolve=True)

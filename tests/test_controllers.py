@@ -18,7 +18,9 @@ from quadcurr.task.domains import InitDomain, PositionRegion
 from quadcurr.task.observation import observe
 from quadcurr.training.runner import train
 
-REGION_A = InitDomain(PositionRegion("cylinder", (0.0, 0.0, 1.0), 1.5, 0.0, 1.5), (-15, 15), (-15, 15), (-180, 180), (-1, 1), (-1, 1))
+REGION_A = InitDomain(
+    PositionRegion("cylinder", (0.0, 0.0, 1.0), 1.5, 0.0, 1.5), (-15, 15), (-15, 15), (-180, 180), (-1, 1), (-1, 1)
+)
 
 
 @pytest.fixture(scope="module")
@@ -38,7 +40,12 @@ def test_exported_policy_acts_exactly_like_the_sb3_model(smoke_run: Path) -> Non
     rng = np.random.default_rng(0)
     states = rng.uniform(-1, 1, (64, 12)) + np.array([0, 0, 1] + [0] * 9)
     targets = np.column_stack([rng.uniform(-1, 1, (64, 3)), rng.uniform(-np.pi, np.pi, 64)])
-    for source in (smoke_run, smoke_run / "3_omega3", smoke_run / "3_omega3" / "final.zip", smoke_run / "3_omega3" / "policy.npz"):
+    for source in (
+        smoke_run,
+        smoke_run / "3_omega3",
+        smoke_run / "3_omega3" / "final.zip",
+        smoke_run / "3_omega3" / "policy.npz",
+    ):
         policy = load_policy(source)
         actions = model.predict(observe(states, targets, policy.header.observation), deterministic=True)[0]
         expected = policy.header.hover_rpm * (1 + policy.header.action.scale * np.clip(actions, -1, 1))
@@ -73,7 +80,7 @@ def test_mixer_reproduces_the_simulators_thrust_and_yaw_torque(vehicle) -> None:
     force = vehicle.kf * rpm**2
     thrust, tau_x, tau_y, tau_z = mixer_matrix(vehicle) @ force
     assert thrust == pytest.approx(force.sum())
-    assert tau_z == pytest.approx(vehicle.km * (-rpm[0] ** 2 + rpm[1] ** 2 - rpm[2] ** 2 + rpm[3] ** 2))
+    assert tau_z == pytest.approx(vehicle.km * (-(rpm[0] ** 2) + rpm[1] ** 2 - rpm[2] ** 2 + rpm[3] ** 2))
     # motors 2, 3 sit at +y: more thrust there rolls the drone positively about x
     assert tau_x == pytest.approx(0.028 * (-force[0] - force[1] + force[2] + force[3]))
     assert tau_y == pytest.approx(0.028 * (-force[0] + force[1] + force[2] - force[3]))
@@ -111,7 +118,13 @@ def test_shipping_a_run_writes_policy_config_provenance_and_evaluation(smoke_run
     from quadcurr.pretrained.ship import ship
 
     ship(smoke_run, tmp_path, {"metrics.json": 3})
-    assert {p.name for p in tmp_path.iterdir()} >= {"policy.npz", "config.yaml", "summary.json", "provenance.json", "metrics.json"}
+    assert {p.name for p in tmp_path.iterdir()} >= {
+        "policy.npz",
+        "config.yaml",
+        "summary.json",
+        "provenance.json",
+        "metrics.json",
+    }
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     assert metrics["backend"] == "pybullet" and metrics["overall"]["trials"] == 3
     provenance = json.loads((tmp_path / "provenance.json").read_text())

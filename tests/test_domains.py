@@ -41,9 +41,12 @@ def test_point_region_is_the_point() -> None:
 def test_attitude_and_velocity_ranges() -> None:
     domain = InitDomain(
         position=PositionRegion("point", (0.0, 0.0, 1.0)),
-        roll_deg=(-15, 15), pitch_deg=(-15, 15), yaw_deg=(-180, 180),
-        linear_velocity=(-1, 1), angular_velocity=(-1, 1),
-    )  # fmt: skip
+        roll_deg=(-15, 15),
+        pitch_deg=(-15, 15),
+        yaw_deg=(-180, 180),
+        linear_velocity=(-1, 1),
+        angular_velocity=(-1, 1),
+    )
     states = domain.sample(np.random.default_rng(1), N)
     for col, bound in ((3, np.radians(15)), (4, np.radians(15)), (5, np.pi)):
         assert np.abs(states[:, col]).max() <= bound

@@ -20,9 +20,12 @@ from quadcurr.vehicle import load_vehicle
 AT_TARGET = np.array([0.0, 0.0, 1.0] + [0.0] * 9)
 OMEGA3 = InitDomain(
     position=PositionRegion("cylinder", (0.0, 0.0, 1.0), radius=2.0, height=2.0),
-    roll_deg=(-15, 15), pitch_deg=(-15, 15), yaw_deg=(-180, 180),
-    linear_velocity=(-1, 1), angular_velocity=(-1, 1),
-)  # fmt: skip
+    roll_deg=(-15, 15),
+    pitch_deg=(-15, 15),
+    yaw_deg=(-180, 180),
+    linear_velocity=(-1, 1),
+    angular_velocity=(-1, 1),
+)
 
 
 def make_env(backend: str = "vector", **task_overrides) -> QuadStabilizationEnv:
@@ -64,7 +67,7 @@ def test_leaving_the_exploration_region_truncates_or_terminates() -> None:
     moving = with_state(vx=3.0)  # start distance 0; one step later ~0.1 m > δR
     env = make_env()
     env.reset(options={"state": moving})
-    _, reward, terminated, truncated, info = env.step(np.zeros(4))
+    _, _reward, terminated, truncated, info = env.step(np.zeros(4))
     assert truncated and not terminated and info["out_of_bounds"]
     assert info["exploration"] == 1.0
     env = make_env(out_of_bounds="terminate")
@@ -84,9 +87,7 @@ def test_heading_observation_is_the_same_for_a_rotated_world() -> None:
     """Facing the target error the same way gives the same observation at any heading."""
     env = make_env(observation=ObservationSettings(kind="heading"))
     a, _ = env.reset(options={"state": with_state(x=-0.5, yaw=0.0, vx=0.2)})
-    b, _ = env.reset(
-        options={"state": with_state(y=-0.5, yaw=np.pi / 2, vy=0.2), "target": [0, 0, 1, np.pi / 2]}
-    )
+    b, _ = env.reset(options={"state": with_state(y=-0.5, yaw=np.pi / 2, vy=0.2), "target": [0, 0, 1, np.pi / 2]})
     np.testing.assert_allclose(a, b, atol=1e-6)
     assert a.shape == (13,)
 

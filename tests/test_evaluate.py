@@ -20,10 +20,20 @@ from quadcurr.task.domains import PositionRegion
 
 def evaluate(tmp_path: Path, *overrides: str) -> subprocess.CompletedProcess:
     return subprocess.run(
-        [sys.executable, "-m", "quadcurr.cli", "evaluate", "progress=false", f"hydra.run.dir={tmp_path}/out",
-         f"mlflow.tracking_uri=sqlite:///{tmp_path}/mlflow.db", *overrides],
-        capture_output=True, text=True, timeout=300,
-    )  # fmt: skip
+        [
+            sys.executable,
+            "-m",
+            "quadcurr.cli",
+            "evaluate",
+            "progress=false",
+            f"hydra.run.dir={tmp_path}/out",
+            f"mlflow.tracking_uri=sqlite:///{tmp_path}/mlflow.db",
+            *overrides,
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
 
 
 def test_pid_robust_evaluation_writes_consistent_files(tmp_path: Path) -> None:

@@ -13,7 +13,17 @@ ARCHITECTURE = PACKAGE.parent / "docs" / "architecture.md"
 
 # bottom first; a module belongs to the first layer one of whose names it is or lies under
 LAYERS: list[tuple[str, list[str]]] = [
-    ("base", ["quadcurr.errors", "quadcurr.configtools", "quadcurr.provenance", "quadcurr.runfiles", "quadcurr.tracking", "quadcurr.vehicle"]),
+    (
+        "base",
+        [
+            "quadcurr.errors",
+            "quadcurr.configtools",
+            "quadcurr.provenance",
+            "quadcurr.runfiles",
+            "quadcurr.tracking",
+            "quadcurr.vehicle",
+        ],
+    ),
     ("sim", ["quadcurr.sim"]),
     ("task", ["quadcurr.task", "quadcurr.config"]),
     ("envs", ["quadcurr.envs"]),
@@ -67,7 +77,7 @@ def layer_edges() -> set[tuple[str, str]]:
 def mermaid() -> str:
     lines = ["```mermaid", "graph BT"]
     lines += [f"    {a} --> {b}" for a, b in sorted(layer_edges(), key=lambda e: (_rank(e[0]), _rank(e[1])))]
-    return "\n".join(lines + ["```"])
+    return "\n".join([*lines, "```"])
 
 
 def _rank(name: str) -> int:
@@ -91,7 +101,7 @@ def test_no_module_imports_itself_back() -> None:
     def visit(node: str, path: list[str]) -> None:
         for nxt in edges[node]:
             if nxt in path:
-                cycles.append(path[path.index(nxt) :] + [nxt])
+                cycles.append([*path[path.index(nxt) :], nxt])
             elif nxt not in done:
                 visit(nxt, [*path, nxt])
         done.add(node)

@@ -23,10 +23,24 @@ def free_port() -> int:
 def mlflow_server(tmp_path: Path):
     port = free_port()
     server = subprocess.Popen(
-        [sys.executable, "-m", "mlflow", "server", "--host", "127.0.0.1", "--port", str(port),
-         "--backend-store-uri", f"sqlite:///{tmp_path}/server.db", "--artifacts-destination", str(tmp_path / "artifacts")],
-        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=tmp_path,
-    )  # fmt: skip
+        [
+            sys.executable,
+            "-m",
+            "mlflow",
+            "server",
+            "--host",
+            "127.0.0.1",
+            "--port",
+            str(port),
+            "--backend-store-uri",
+            f"sqlite:///{tmp_path}/server.db",
+            "--artifacts-destination",
+            str(tmp_path / "artifacts"),
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        cwd=tmp_path,
+    )
     url = f"http://127.0.0.1:{port}"
     deadline = time.time() + 90
     while True:
@@ -45,10 +59,21 @@ def mlflow_server(tmp_path: Path):
 
 def test_training_tracks_into_a_running_mlflow_server(mlflow_server: str, tmp_path: Path) -> None:
     result = subprocess.run(
-        [sys.executable, "-m", "quadcurr.cli", "train", "budget=smoke", "progress=false",
-         f"mlflow.tracking_uri={mlflow_server}", f"hydra.run.dir={tmp_path}/run"],
-        capture_output=True, text=True, timeout=300, cwd=tmp_path,
-    )  # fmt: skip
+        [
+            sys.executable,
+            "-m",
+            "quadcurr.cli",
+            "train",
+            "budget=smoke",
+            "progress=false",
+            f"mlflow.tracking_uri={mlflow_server}",
+            f"hydra.run.dir={tmp_path}/run",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=tmp_path,
+    )
     assert result.returncode == 0, result.stderr
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     from mlflow.tracking import MlflowClient

@@ -17,9 +17,12 @@ STAGE_CAP = 24576
 
 def quadcurr(*args: str, cwd: Path) -> subprocess.Popen:
     return subprocess.Popen(
-        [sys.executable, "-m", "quadcurr.cli", *args], cwd=cwd,
-        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-    )  # fmt: skip
+        [sys.executable, "-m", "quadcurr.cli", *args],
+        cwd=cwd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
 
 
 def wait_for(path: Path, proc: subprocess.Popen, seconds: float = 240) -> None:
@@ -33,10 +36,17 @@ def test_sigkill_then_resume_finishes_without_repeating_work(tmp_path: Path) -> 
     run_dir = tmp_path / "run"
     uri = f"sqlite:///{tmp_path}/mlflow.db"
     first = quadcurr(
-        "train", "curriculum=skip_omega2", "curriculum.warmup=false", "budget=smoke", f"budget.stop.max_timesteps={STAGE_CAP}",
-        "budget.checkpoint_every=4096", "progress=false", f"mlflow.tracking_uri={uri}",
-        f"hydra.run.dir={run_dir}", cwd=tmp_path,
-    )  # fmt: skip
+        "train",
+        "curriculum=skip_omega2",
+        "curriculum.warmup=false",
+        "budget=smoke",
+        f"budget.stop.max_timesteps={STAGE_CAP}",
+        "budget.checkpoint_every=4096",
+        "progress=false",
+        f"mlflow.tracking_uri={uri}",
+        f"hydra.run.dir={run_dir}",
+        cwd=tmp_path,
+    )
     checkpoint = run_dir / "2_omega3" / "checkpoint.zip"
     wait_for(checkpoint, first)
     assert checkpoint.exists(), first.communicate()[0]
@@ -75,10 +85,16 @@ def test_ctrl_c_saves_a_checkpoint_and_says_how_to_resume(tmp_path: Path) -> Non
     run_dir = tmp_path / "run"
     uri = f"sqlite:///{tmp_path}/mlflow.db"
     proc = quadcurr(
-        "train", "curriculum=one_stage", "budget=smoke", "budget.stop.max_timesteps=2000000",
-        "budget.checkpoint_every=100000", "progress=false", f"mlflow.tracking_uri={uri}",
-        f"hydra.run.dir={run_dir}", cwd=tmp_path,
-    )  # fmt: skip
+        "train",
+        "curriculum=one_stage",
+        "budget=smoke",
+        "budget.stop.max_timesteps=2000000",
+        "budget.checkpoint_every=100000",
+        "progress=false",
+        f"mlflow.tracking_uri={uri}",
+        f"hydra.run.dir={run_dir}",
+        cwd=tmp_path,
+    )
     checkpoint = run_dir / "1_omega3" / "checkpoint.zip"
     wait_for(checkpoint, proc)
     assert checkpoint.exists()

@@ -62,9 +62,7 @@ def test_radius_rule_uses_start_distance_plus_delta_r() -> None:
     inside = state((1.02, 0.0, 1.0))
     outside = state((1.03, 0.0, 1.0))
     both = np.concatenate([inside, outside])
-    terms = compute_reward(
-        both, np.zeros((2, 3)), np.repeat(TARGET, 2, 0), np.array([1.0, 1.0]), np.array([1.0, 1.0]), settings
-    )
+    terms = compute_reward(both, np.zeros((2, 3)), np.repeat(TARGET, 2, 0), np.array([1.0, 1.0]), np.array([1.0, 1.0]), settings)
     assert terms.away.tolist() == [False, True]
 
 

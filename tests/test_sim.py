@@ -18,9 +18,12 @@ from quadcurr.vehicle import Motor, Vehicle
 
 OMEGA3 = InitDomain(
     position=PositionRegion("cylinder", (0.0, 0.0, 1.0), radius=2.0, height=2.0),
-    roll_deg=(-15, 15), pitch_deg=(-15, 15), yaw_deg=(-180, 180),
-    linear_velocity=(-1, 1), angular_velocity=(-1, 1),
-)  # fmt: skip
+    roll_deg=(-15, 15),
+    pitch_deg=(-15, 15),
+    yaw_deg=(-180, 180),
+    linear_velocity=(-1, 1),
+    angular_velocity=(-1, 1),
+)
 
 
 def fly(vehicle: Vehicle, settings: SimSettings, start: np.ndarray, rpm: np.ndarray, steps: int) -> np.ndarray:

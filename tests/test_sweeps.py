@@ -13,12 +13,23 @@ from mlflow.tracking import MlflowClient
 def sweep(tmp_path: Path, launcher: str) -> list:
     result = subprocess.run(
         [
-            sys.executable, "-m", "quadcurr.cli", "train", "-m", "curriculum=one_stage,skip_omega2",
-            "budget=smoke", "progress=false", f"hydra/launcher={launcher}",
-            f"mlflow.tracking_uri=sqlite:///{tmp_path}/mlflow.db", f"hydra.sweep.dir={tmp_path}/sweep",
+            sys.executable,
+            "-m",
+            "quadcurr.cli",
+            "train",
+            "-m",
+            "curriculum=one_stage,skip_omega2",
+            "budget=smoke",
+            "progress=false",
+            f"hydra/launcher={launcher}",
+            f"mlflow.tracking_uri=sqlite:///{tmp_path}/mlflow.db",
+            f"hydra.sweep.dir={tmp_path}/sweep",
         ],
-        cwd=tmp_path, capture_output=True, text=True, timeout=600,
-    )  # fmt: skip
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert result.returncode == 0, result.stderr[-3000:]
     client = MlflowClient(f"sqlite:///{tmp_path}/mlflow.db")
     runs = client.search_runs([client.get_experiment_by_name("quadcurr").experiment_id])
@@ -29,8 +40,10 @@ def test_joblib_sweep_runs_jobs_in_parallel_processes(tmp_path: Path) -> None:
     parents = sweep(tmp_path, "joblib")
     assert sorted(r.data.tags["curriculum"] for r in parents) == ["one_stage", "skip_omega2"]
     assert {r.data.tags["sweep"] for r in parents} == {"sweep"}
-    assert all((tmp_path / "sweep" / f"{r.data.tags['sweep_job']}_{r.data.tags['curriculum']}_seed0"
-                / "summary.json").exists() for r in parents)  # fmt: skip
+    assert all(
+        (tmp_path / "sweep" / f"{r.data.tags['sweep_job']}_{r.data.tags['curriculum']}_seed0" / "summary.json").exists()
+        for r in parents
+    )
 
 
 @pytest.mark.slow

@@ -15,8 +15,8 @@ from stable_baselines3 import PPO
 from quadcurr.errors import ConfigError
 from quadcurr.training import stage as stage_module
 from quadcurr.training.curriculum import load_plan
-from quadcurr.training.stage import plateau_reached
 from quadcurr.training.runner import train
+from quadcurr.training.stage import plateau_reached
 
 CURRICULA = ["three_stage", "one_stage", "skip_omega1", "skip_omega2"]
 
@@ -55,8 +55,14 @@ def test_smoke_curriculum_leaves_summary_checkpoints_and_mlflow_runs(composer, t
     on_disk = json.loads((run_dir / "summary.json").read_text())
     assert on_disk == summary
     assert set(summary) == {
-        "curriculum", "seed", "stages", "total_timesteps", "total_wall_clock_s", "mlflow_run_id", "policy",
-    }  # fmt: skip
+        "curriculum",
+        "seed",
+        "stages",
+        "total_timesteps",
+        "total_wall_clock_s",
+        "mlflow_run_id",
+        "policy",
+    }
     assert [s["name"] for s in summary["stages"]] == ["warmup", "omega1", "omega2", "omega3"]
     for index, stage in enumerate(summary["stages"], start=1):
         assert stage["timesteps"] >= 4096 and stage["wall_clock_s"] > 0
@@ -93,12 +99,14 @@ def test_next_stage_starts_from_previous_final_policy(composer, tmp_path: Path, 
 
     def recording_load(path, env, settings, seed):
         model = original(path, env, settings, seed)
-        loaded.append({
-            "path": Path(path),
-            "params": {k: v.clone() for k, v in model.policy.state_dict().items()},
-            "optimizer": copy.deepcopy(model.policy.optimizer.state_dict()),
-            "num_timesteps": model.num_timesteps,
-        })  # fmt: skip
+        loaded.append(
+            {
+                "path": Path(path),
+                "params": {k: v.clone() for k, v in model.policy.state_dict().items()},
+                "optimizer": copy.deepcopy(model.policy.optimizer.state_dict()),
+                "num_timesteps": model.num_timesteps,
+            }
+        )
         return model
 
     monkeypatch.setattr(stage_module, "load_ppo", recording_load)
@@ -163,9 +171,13 @@ def test_plateau_rule() -> None:
 
 def test_plateau_stops_a_stage_early(composer, tmp_path: Path) -> None:
     cfg = smoke_cfg(
-        composer, tmp_path, "curriculum=one_stage", "mlflow.enabled=false",
-        "budget.stop.max_timesteps=60000", "+budget.stop.plateau={window: 4000, tolerance: 10.0}",
-    )  # fmt: skip
+        composer,
+        tmp_path,
+        "curriculum=one_stage",
+        "mlflow.enabled=false",
+        "budget.stop.max_timesteps=60000",
+        "+budget.stop.plateau={window: 4000, tolerance: 10.0}",
+    )
     summary = train(cfg, tmp_path / "run")
     assert summary["stages"][0]["stop_reason"] == "ecr_plateau"
     assert summary["stages"][0]["timesteps"] < 60000
@@ -176,11 +188,16 @@ def test_short_real_training_raises_the_ecr(composer, tmp_path: Path) -> None:
     cfg = composer(
         "train",
         [
-            "curriculum=skip_omega2", "curriculum.warmup=false", "~curriculum.stages.omega3", "progress=false",
-            "mlflow.enabled=false", "evaluation.enabled=false",
-            "curriculum.stages.omega1.stop.max_timesteps=200000", "budget.checkpoint_every=1000000",
+            "curriculum=skip_omega2",
+            "curriculum.warmup=false",
+            "~curriculum.stages.omega3",
+            "progress=false",
+            "mlflow.enabled=false",
+            "evaluation.enabled=false",
+            "curriculum.stages.omega1.stop.max_timesteps=200000",
+            "budget.checkpoint_every=1000000",
         ],
-    )  # fmt: skip
+    )
     train(cfg, tmp_path / "run")
     progress = json.loads((tmp_path / "run" / "progress.json").read_text())
     history = progress["stages"][0]["ecr_history"]
@@ -209,9 +226,14 @@ def test_a_stage_hands_on_its_best_evaluated_policy(composer, tmp_path: Path, mo
     seen: list[list[np.ndarray]] = []
     scripted_spec(monkeypatch, [0.2, 0.9, 0.3, 0.1], seen)
     cfg = smoke_cfg(
-        composer, tmp_path, "curriculum=one_stage", "mlflow.enabled=false", "evaluation.enabled=false",
-        "budget.stop.max_timesteps=8192", "+budget.stop.spec={every:2048,trials:4,seconds:8.0,success_rate:1.0,keep_best:true}",
-    )  # fmt: skip
+        composer,
+        tmp_path,
+        "curriculum=one_stage",
+        "mlflow.enabled=false",
+        "evaluation.enabled=false",
+        "budget.stop.max_timesteps=8192",
+        "+budget.stop.spec={every:2048,trials:4,seconds:8.0,success_rate:1.0,keep_best:true}",
+    )
     train(cfg, tmp_path / "run")
     assert len(seen) >= 4
     final = load_policy(tmp_path / "run" / "1_omega3" / "final.zip")
@@ -242,14 +264,23 @@ def recorded_loads(monkeypatch) -> list[tuple[Path, int, int]]:
 
 def spec_cfg(composer, tmp_path: Path, first_policy: Path, *overrides: str) -> DictConfig:
     return smoke_cfg(
-        composer, tmp_path, "curriculum=one_stage", "mlflow.enabled=false", "evaluation.enabled=false",
-        f"init_from={first_policy}", "+budget.stop.spec={every:2048,trials:4,seconds:8.0,success_rate:1.0,keep_best:true}", *overrides,
-    )  # fmt: skip
+        composer,
+        tmp_path,
+        "curriculum=one_stage",
+        "mlflow.enabled=false",
+        "evaluation.enabled=false",
+        f"init_from={first_policy}",
+        "+budget.stop.spec={every:2048,trials:4,seconds:8.0,success_rate:1.0,keep_best:true}",
+        *overrides,
+    )
 
 
 @pytest.fixture
 def first_policy(composer, tmp_path: Path) -> Path:
-    train(smoke_cfg(composer, tmp_path, "curriculum=one_stage", "mlflow.enabled=false", "evaluation.enabled=false"), tmp_path / "first")
+    train(
+        smoke_cfg(composer, tmp_path, "curriculum=one_stage", "mlflow.enabled=false", "evaluation.enabled=false"),
+        tmp_path / "first",
+    )
     return tmp_path / "first" / "1_omega3" / "final.zip"
 
 
@@ -263,8 +294,14 @@ def first_policy(composer, tmp_path: Path) -> Path:
     ],
 )
 def test_a_stage_that_fails_its_spec_starts_over_from_its_first_policy(
-    composer, tmp_path: Path, monkeypatch, first_policy: Path, scores: list[float], attempts: int, stop_reason: str,
-) -> None:  # fmt: skip
+    composer,
+    tmp_path: Path,
+    monkeypatch,
+    first_policy: Path,
+    scores: list[float],
+    attempts: int,
+    stop_reason: str,
+) -> None:
     scripted_spec(monkeypatch, scores)
     loads = recorded_loads(monkeypatch)
     summary = train(spec_cfg(composer, tmp_path, first_policy, "+budget.stop.attempts=3"), tmp_path / "run")
@@ -287,8 +324,11 @@ def test_one_attempt_by_default(composer, tmp_path: Path, monkeypatch, first_pol
 
 
 def test_resume_after_a_kill_between_attempts_starts_the_new_attempt_afresh(
-    composer, tmp_path: Path, monkeypatch, first_policy: Path,
-) -> None:  # fmt: skip
+    composer,
+    tmp_path: Path,
+    monkeypatch,
+    first_policy: Path,
+) -> None:
     """Killed right after attempt 2 was decided: the resume must not continue attempt 1's
     checkpoint, nor repeat attempt 1."""
     scripted_spec(monkeypatch, [])
@@ -317,8 +357,13 @@ def test_every_stage_runs_with_its_own_torch_threads(composer, tmp_path: Path, m
     calls: list[int] = []
     monkeypatch.setattr(stage_module.torch, "set_num_threads", calls.append)
     cfg = smoke_cfg(
-        composer, tmp_path, "curriculum=skip_omega2", "curriculum.warmup=false", "mlflow.enabled=false",
-        "evaluation.enabled=false", "+curriculum.stages.omega3.ppo.torch_threads=2",
-    )  # fmt: skip
+        composer,
+        tmp_path,
+        "curriculum=skip_omega2",
+        "curriculum.warmup=false",
+        "mlflow.enabled=false",
+        "evaluation.enabled=false",
+        "+curriculum.stages.omega3.ppo.torch_threads=2",
+    )
     train(cfg, tmp_path / "run")
     assert calls == [1, 2]

@@ -10,8 +10,19 @@ from omegaconf import DictConfig
 
 from quadcurr.commands.common import CONFIG_PATH, run_reporting_errors
 
-
-BENCH_KEYS = {"vehicle", "sim", "task", "domain", "ppo_presets", "out", "seed", "min_seconds", "vector_n_envs", "agreement_horizon_s", "ppo_rollouts"}
+BENCH_KEYS = {
+    "vehicle",
+    "sim",
+    "task",
+    "domain",
+    "ppo_presets",
+    "out",
+    "seed",
+    "min_seconds",
+    "vector_n_envs",
+    "agreement_horizon_s",
+    "ppo_rollouts",
+}
 
 
 def bench(cfg: DictConfig) -> dict:
@@ -33,10 +44,7 @@ def bench(cfg: DictConfig) -> dict:
 
     report: dict = {
         "pybullet": {"n_envs": 1, "env_steps_per_s": pybullet_rate(vehicle, sim, task, domain, seconds, seed)},
-        "vector": [
-            {"n_envs": n, "env_steps_per_s": vector_rate(vehicle, sim, task, domain, n, seconds, seed)}
-            for n in sizes
-        ],
+        "vector": [{"n_envs": n, "env_steps_per_s": vector_rate(vehicle, sim, task, domain, n, seconds, seed)} for n in sizes],
     }
     best = max(report["vector"], key=lambda row: row["env_steps_per_s"])
     report["vector_best"] = {
@@ -49,9 +57,7 @@ def bench(cfg: DictConfig) -> dict:
     }
     if {"paper", "fast"} <= set(presets):
         report["ppo"]["fast_vs_paper"] = report["ppo"]["fast"]["samples_per_s"] / report["ppo"]["paper"]["samples_per_s"]
-    report["agreement"] = backend_agreement(
-        vehicle, sim, float(cfg.agreement_horizon_s), seed=seed, random_start=domain
-    )
+    report["agreement"] = backend_agreement(vehicle, sim, float(cfg.agreement_horizon_s), seed=seed, random_start=domain)
     text = json.dumps(report, indent=2)
     print(text)
     if cfg.out:

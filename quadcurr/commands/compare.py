@@ -16,8 +16,7 @@ def _compare(cfg: DictConfig) -> None:
     from quadcurr.configtools import build, to_plain
     from quadcurr.reports.collect import RunFilter, collect
     from quadcurr.reports.compare import ecr_figure, markdown, table
-    from quadcurr.tracking import TrackingSettings
-    from quadcurr.tracking import Tracker
+    from quadcurr.tracking import Tracker, TrackingSettings
 
     values = {k: v for k, v in (to_plain(cfg) or {}).items() if k != "mlflow"}
     selection = build(RunFilter, values, "compare")

@@ -19,9 +19,18 @@ def _evaluate(cfg: DictConfig) -> dict:
     out_dir = Path(HydraConfig.get().runtime.output_dir)
     metrics = evaluate(request, out_dir)
     overall = metrics["overall"]
-    print(json.dumps({"overall": overall, request.scenario.group_key: {
-        g: {"success_rate": m["success_rate"], "trials": m["trials"]} for g, m in metrics[request.scenario.group_key].items()
-    }}, indent=2))  # fmt: skip
+    print(
+        json.dumps(
+            {
+                "overall": overall,
+                request.scenario.group_key: {
+                    g: {"success_rate": m["success_rate"], "trials": m["trials"]}
+                    for g, m in metrics[request.scenario.group_key].items()
+                },
+            },
+            indent=2,
+        )
+    )
     print(f"{overall['success_rate']:.1%} of {overall['trials']} met the spec; results in {out_dir}")
     return metrics
 

@@ -20,8 +20,7 @@ def _train(cfg: DictConfig) -> dict:
     if hydra_cfg.mode == RunMode.MULTIRUN:
         tags |= {"sweep": Path(hydra_cfg.sweep.dir).name, "sweep_job": str(hydra_cfg.job.num)}
     summary = train(cfg, Path(hydra_cfg.runtime.output_dir), tags)
-    print(f"done: {summary['total_timesteps']} timesteps in {summary['total_wall_clock_s']:.0f} s; "
-          f"policy {summary['policy']}")  # fmt: skip
+    print(f"done: {summary['total_timesteps']} timesteps in {summary['total_wall_clock_s']:.0f} s; policy {summary['policy']}")
     return summary
 
 

@@ -21,6 +21,7 @@ from quadcurr.controllers.inputs import as_batch, batch_targets
 from quadcurr.sim.rotations import euler_to_matrix, wrap_angle
 from quadcurr.vehicle import Vehicle
 
+
 @dataclass(frozen=True)
 class PIDGains:
     position_p: tuple[float, float, float] = (4.0, 4.0, 6.0)  # 1/s², per world axis
@@ -79,7 +80,9 @@ class PIDController:
         error = targets[:, :3] - s[:, 0:3]
         near = np.linalg.norm(error, axis=1, keepdims=True) < g.integral_zone
         self._integral = np.clip(self._integral + near * error * self.dt, -g.integral_limit, g.integral_limit)
-        accel = np.asarray(g.position_p) * error + np.asarray(g.position_i) * self._integral - np.asarray(g.position_d) * s[:, 6:9]
+        accel = (
+            np.asarray(g.position_p) * error + np.asarray(g.position_i) * self._integral - np.asarray(g.position_d) * s[:, 6:9]
+        )
         gravity = self.vehicle.gravity
         accel[:, 2] = np.maximum(accel[:, 2] + gravity, 0.1 * gravity)
         horizontal = np.linalg.norm(accel[:, :2], axis=1, keepdims=True)

@@ -29,14 +29,22 @@ from quadcurr.evaluation.flights import fly_plan
 from quadcurr.evaluation.rollout import Flights
 from quadcurr.evaluation.scenarios import Scenario, load_scenario
 from quadcurr.evaluation.scoring import score_segments, summarize, summarize_groups
-from quadcurr.sim.base import SimSettings
 from quadcurr.runfiles import SUMMARY_FILE
+from quadcurr.sim.base import SimSettings
 from quadcurr.tracking import Tracker, TrackingSettings
 from quadcurr.vehicle import Vehicle
 
 PLOTS = {
-    "robust": [("trajectories_3d.png", plots.trajectories_3d), ("states.png", plots.states_over_time), ("rpms.png", plots.rpms_over_time)],
-    "inspection": [("inspection_3d.png", plots.inspection_3d), ("states.png", plots.states_over_time), ("rpms.png", plots.rpms_over_time)],
+    "robust": [
+        ("trajectories_3d.png", plots.trajectories_3d),
+        ("states.png", plots.states_over_time),
+        ("rpms.png", plots.rpms_over_time),
+    ],
+    "inspection": [
+        ("inspection_3d.png", plots.inspection_3d),
+        ("states.png", plots.states_over_time),
+        ("rpms.png", plots.rpms_over_time),
+    ],
     "disturbance": [("recovery.png", plots.recovery), ("states.png", plots.states_over_time), ("rpms.png", plots.rpms_over_time)],
 }
 
@@ -56,7 +64,19 @@ class EvaluationRequest:
     tracking: TrackingSettings
 
 
-EVALUATE_KEYS = {"vehicle", "sim", "scenario", "controller", "policy", "trials", "seed", "backend", "workers", "progress", "mlflow"}
+EVALUATE_KEYS = {
+    "vehicle",
+    "sim",
+    "scenario",
+    "controller",
+    "policy",
+    "trials",
+    "seed",
+    "backend",
+    "workers",
+    "progress",
+    "mlflow",
+}
 
 
 def load_request(cfg: DictConfig) -> EvaluationRequest:
@@ -89,9 +109,16 @@ def load_request(cfg: DictConfig) -> EvaluationRequest:
     if not isinstance(seed, int):
         raise ConfigError("seed", f"must be an integer, got {seed!r}")
     return EvaluationRequest(
-        scenario, controller, None if policy is None else str(policy), vehicle, sim, seed,
-        workers, bool(cfg.get("progress", True)), build(TrackingSettings, cfg.get("mlflow"), "mlflow"),
-    )  # fmt: skip
+        scenario,
+        controller,
+        None if policy is None else str(policy),
+        vehicle,
+        sim,
+        seed,
+        workers,
+        bool(cfg.get("progress", True)),
+        build(TrackingSettings, cfg.get("mlflow"), "mlflow"),
+    )
 
 
 def check_positive(value: Any, key: str) -> int:
@@ -167,7 +194,9 @@ def write_evaluation(request: EvaluationRequest, out_dir: Path) -> tuple[dict[st
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2))
     rows.to_csv(out_dir / "trials.csv", index=False)
-    np.savez_compressed(out_dir / "trajectories.npz", t=flights.t, states=flights.states, rpms=flights.rpms, targets=flights.targets)
+    np.savez_compressed(
+        out_dir / "trajectories.npz", t=flights.t, states=flights.states, rpms=flights.rpms, targets=flights.targets
+    )
     logged = [out_dir / "metrics.json", out_dir / "trials.csv"]
     for name, draw in PLOTS[request.scenario.name]:
         draw(flights, rows, out_dir / name)
@@ -177,8 +206,13 @@ def write_evaluation(request: EvaluationRequest, out_dir: Path) -> tuple[dict[st
 
 def _log(request: EvaluationRequest, metrics: dict[str, Any], files: list[Path]) -> None:
     tracker = Tracker(request.tracking)
-    tags = {"kind": "evaluation", "scenario": request.scenario.name, "controller": request.controller.name,
-            "backend": request.sim.backend, "policy": str(metrics["policy"])}  # fmt: skip
+    tags = {
+        "kind": "evaluation",
+        "scenario": request.scenario.name,
+        "controller": request.controller.name,
+        "backend": request.sim.backend,
+        "policy": str(metrics["policy"]),
+    }
     train_run = _training_run_id(request.policy_source)
     if train_run:
         tags["train_run_id"] = train_run

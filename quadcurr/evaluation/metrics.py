@@ -37,7 +37,7 @@ def trial_metrics(t: np.ndarray, states: np.ndarray, targets: np.ndarray, spec: 
     """
     targets = np.asarray(targets, dtype=np.float64)
     if targets.ndim == 2:
-        targets = np.broadcast_to(targets[:, None, :], states.shape[:2] + (4,))
+        targets = np.broadcast_to(targets[:, None, :], (*states.shape[:2], 4))
     pos_err = np.linalg.norm(states[..., 0:3] - targets[..., 0:3], axis=-1)
     yaw_err = np.degrees(np.abs(wrap_angle(states[..., 5] - targets[..., 3])))
     inside = (pos_err < spec.position_m) & (yaw_err < spec.yaw_deg)

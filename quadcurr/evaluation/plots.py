@@ -7,13 +7,13 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
 
-from quadcurr.evaluation.rollout import Flights  # noqa: E402
-from quadcurr.evaluation.scoring import STATE_COLUMNS  # noqa: E402
-from quadcurr.sim.rotations import euler_to_matrix  # noqa: E402
+from quadcurr.evaluation.rollout import Flights
+from quadcurr.evaluation.scoring import STATE_COLUMNS
+from quadcurr.sim.rotations import euler_to_matrix
 
 UNITS = ["m"] * 3 + ["deg"] * 3 + ["m/s"] * 3 + ["rad/s"] * 3
 
@@ -53,8 +53,15 @@ def trajectories_3d(flights: Flights, rows: pd.DataFrame, path: Path) -> None:
     plt.close(fig)
 
 
-def _time_panels(flights: Flights, rows: pd.DataFrame, series: np.ndarray, labels: list[str], shape: tuple[int, int],
-                 refs: dict[int, np.ndarray], path: Path) -> None:  # fmt: skip
+def _time_panels(
+    flights: Flights,
+    rows: pd.DataFrame,
+    series: np.ndarray,
+    labels: list[str],
+    shape: tuple[int, int],
+    refs: dict[int, np.ndarray],
+    path: Path,
+) -> None:
     """One panel per ``series[..., k]`` ((N, T, K)), every flight in its group's colour; up to
     20 reference curves per panel (``refs[k]``, (N, T)) dashed."""
     groups = _flight_groups(rows, len(series))

@@ -67,7 +67,9 @@ class RobustScenario:
     def __post_init__(self) -> None:
         check(len(self.regions) > 0, "regions", "needs at least one region")
         check(self.seconds > 1, "seconds", f"must exceed 1 s, got {self.seconds}")
-        check(self.trials >= len(self.regions), "trials", f"needs at least one per region ({len(self.regions)}), got {self.trials}")
+        check(
+            self.trials >= len(self.regions), "trials", f"needs at least one per region ({len(self.regions)}), got {self.trials}"
+        )
 
     def plan(self, seed: int, dt: float, mass: float) -> FlightPlan:
         trials = self.trials

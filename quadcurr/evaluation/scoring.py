@@ -23,7 +23,9 @@ def score_segments(flights: Flights, segments: list[Segment], spec: Spec = Spec(
     for seg in segments:
         span = slice(seg.first, seg.last + 1)
         t = flights.t[span] - flights.t[seg.first]
-        result = trial_metrics(t, flights.states[seg.trial : seg.trial + 1, span], flights.targets[seg.trial : seg.trial + 1, span], spec)
+        result = trial_metrics(
+            t, flights.states[seg.trial : seg.trial + 1, span], flights.targets[seg.trial : seg.trial + 1, span], spec
+        )
         row: dict[str, Any] = {"group": seg.group, "trial": seg.trial, "start_s": float(flights.t[seg.first])}
         row |= dict(zip(INITIAL_COLUMNS, flights.states[seg.trial, seg.first].tolist()))
         row |= {name: result[name][0].item() for name in RESULT_COLUMNS}
@@ -40,7 +42,7 @@ def summarize(rows: pd.DataFrame) -> dict[str, Any]:
         return float(getattr(values, how)()) if len(values) else None
 
     return {
-        "trials": int(len(rows)),
+        "trials": len(rows),
         "success_rate": float(rows["success"].mean()),
         "settled_rate": float(len(settled) / len(rows)),
         "settling_time_s_mean": stat(settled, "mean"),

@@ -1,8 +1,6 @@
 vehicle:
   name: cf2x
   mass: 0.027
-  arm: 0.03973
-  prop_radius: 0.0231348
   inertia:
   - 1.395e-05
   - 1.436e-05
@@ -227,7 +225,6 @@ evaluation:
       - -1.0
       - 1.0
   enabled: true
-  trials: 30
   backend: pybullet
   workers: 2
 seed: 0
@@ -243,6 +240,7 @@ budget:
     spec:
       every: 250000
       trials: 1024
+      seconds: 8.0
       success_rate: 0.98
       keep_best: true
   checkpoint_every: 500000

@@ -48,7 +48,15 @@ def ship(run_dir: Path, dest: Path = HERE, evaluations: dict[str, int] = EVALUAT
     pybullet = dataclasses.replace(sim, backend="pybullet")
     for name, trials in evaluations.items():
         request = EvaluationRequest(
-            load_scenario(robust, "scenario", trials), shipped, None, vehicle, pybullet, 0, 2, True, TrackingSettings(enabled=False)
+            load_scenario(robust, "scenario", trials),
+            shipped,
+            None,
+            vehicle,
+            pybullet,
+            0,
+            2,
+            True,
+            TrackingSettings(enabled=False),
         )
         _, _, metrics = score_evaluation(request)
         (dest / name).write_text(json.dumps(metrics, indent=2) + "\n")

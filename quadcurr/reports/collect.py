@@ -46,10 +46,12 @@ def collect(client, f: RunFilter) -> Collected:  # type: ignore[no-untyped-def]
         return empty
     found = client.search_runs([experiment.experiment_id], _search_filter(f), max_results=5000)
     parents = [
-        r for r in found
-        if "mlflow.parentRunId" not in r.data.tags and r.data.tags.get("kind") != "evaluation"
+        r
+        for r in found
+        if "mlflow.parentRunId" not in r.data.tags
+        and r.data.tags.get("kind") != "evaluation"
         and (not f.curricula or r.data.tags.get("curriculum") in f.curricula)
-    ]  # fmt: skip
+    ]
     if not parents:
         return empty
     children = client.search_runs([experiment.experiment_id], "tags.stage != ''", max_results=50000)
@@ -60,17 +62,22 @@ def collect(client, f: RunFilter) -> Collected:  # type: ignore[no-untyped-def]
     for parent in parents:
         tags = parent.data.tags
         base = {"run_id": parent.info.run_id, "curriculum": tags["curriculum"], "seed": int(tags.get("seed", -1))}
-        run_rows.append(base | {"sweep": tags.get("sweep"), "robust_success_rate": parent.data.metrics.get("robust/overall/success_rate")})
+        run_rows.append(
+            base | {"sweep": tags.get("sweep"), "robust_success_rate": parent.data.metrics.get("robust/overall/success_rate")}
+        )
         for child in sorted(by_parent.get(parent.info.run_id, []), key=lambda r: int(r.data.tags["stage_index"])):
             m = child.data.metrics
             history = client.get_metric_history(child.info.run_id, "ecr")
-            stage_rows.append(base | {
-                "stage_index": int(child.data.tags["stage_index"]),
-                "stage": child.data.tags["stage"],
-                "timesteps": m.get("stage_timesteps"),
-                "wall_clock_s": m.get("wall_clock_s"),
-                "final_ecr": m.get("final_ecr"),
-                "end_step": max((h.step for h in history), default=None),
-            })  # fmt: skip
+            stage_rows.append(
+                base
+                | {
+                    "stage_index": int(child.data.tags["stage_index"]),
+                    "stage": child.data.tags["stage"],
+                    "timesteps": m.get("stage_timesteps"),
+                    "wall_clock_s": m.get("wall_clock_s"),
+                    "final_ecr": m.get("final_ecr"),
+                    "end_step": max((h.step for h in history), default=None),
+                }
+            )
             ecr_rows += [base | {"stage": child.data.tags["stage"], "step": h.step, "ecr": h.value} for h in history]
     return Collected(pd.DataFrame(stage_rows), pd.DataFrame(run_rows), pd.DataFrame(ecr_rows))

@@ -118,9 +118,7 @@ def _step_kernel(
 
 
 @numba.njit(cache=True)
-def _states_kernel(
-    pos: np.ndarray, quat: np.ndarray, vel: np.ndarray, omega: np.ndarray, out: np.ndarray
-) -> None:
+def _states_kernel(pos: np.ndarray, quat: np.ndarray, vel: np.ndarray, omega: np.ndarray, out: np.ndarray) -> None:
     for i in range(pos.shape[0]):
         qx, qy, qz, qw = quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3]
         out[i, 0], out[i, 1], out[i, 2] = pos[i, 0], pos[i, 1], pos[i, 2]
@@ -161,10 +159,23 @@ class VectorSimulator:
         rpm = np.ascontiguousarray(rpm, dtype=np.float64).reshape(self.n, 4)
         v, s = self.vehicle, self.settings
         _step_kernel(
-            self._pos, self._quat, self._vel, self._omega, rpm,
-            self._motor_xy, self._motor_spin, self._inertia,
-            v.mass, v.kf, v.km, v.gravity, s.damping, 1.0 / s.physics_hz, s.substeps, s.ground,
-        )  # fmt: skip
+            self._pos,
+            self._quat,
+            self._vel,
+            self._omega,
+            rpm,
+            self._motor_xy,
+            self._motor_spin,
+            self._inertia,
+            v.mass,
+            v.kf,
+            v.km,
+            v.gravity,
+            s.damping,
+            1.0 / s.physics_hz,
+            s.substeps,
+            s.ground,
+        )
 
     def states(self) -> np.ndarray:
         _states_kernel(self._pos, self._quat, self._vel, self._omega, self._out)

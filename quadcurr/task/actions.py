@@ -24,4 +24,3 @@ def actions_to_rpm(actions: np.ndarray, hover_rpm: float, max_rpm: float, settin
     deployed policy (which carries hover and max RPM in its header) both map through here."""
     a = np.clip(np.asarray(actions, dtype=np.float64), -1.0, 1.0)
     return np.clip(hover_rpm * (1.0 + settings.scale * a), 0.0, max_rpm)
-

@@ -98,9 +98,13 @@ class StabilizationTask:
         self.sim.step(rpm)
         states = self.sim.states()
         terms = compute_reward(
-            states, self.prev_omega, self.targets, self.start_distance, self.height_bound,
+            states,
+            self.prev_omega,
+            self.targets,
+            self.start_distance,
+            self.height_bound,
             self.settings.reward,
-        )  # fmt: skip
+        )
         self.steps += 1
         self.prev_omega = states[:, OMEGA].copy()
         self.states = states

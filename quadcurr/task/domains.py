@@ -64,11 +64,7 @@ class PositionRegion:
         if self.shape == "point":
             return np.all(np.abs(offset) <= tol, axis=1)
         r = np.hypot(offset[:, 0], offset[:, 1])
-        return (
-            (r >= self.inner_radius - tol)
-            & (r <= self.radius + tol)
-            & (np.abs(offset[:, 2]) <= 0.5 * self.height + tol)
-        )
+        return (r >= self.inner_radius - tol) & (r <= self.radius + tol) & (np.abs(offset[:, 2]) <= 0.5 * self.height + tol)
 
 
 @dataclass(frozen=True)
@@ -87,7 +83,7 @@ class InitDomain:
             _check_range(getattr(self, name), name)
         for name in ("roll_deg", "pitch_deg"):
             lo, hi = getattr(self, name)
-            check(-90 < lo and hi < 90, name, f"must lie within (-90, 90) degrees, got [{lo}, {hi}]")
+            check(lo > -90 and hi < 90, name, f"must lie within (-90, 90) degrees, got [{lo}, {hi}]")
 
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
         """(n, 12) start states: position, roll/pitch/yaw, linear and angular velocity."""

@@ -29,7 +29,20 @@ from quadcurr.tracking import TrackingSettings
 from quadcurr.training.settings import PPOSettings, RunSettings, StopSettings
 from quadcurr.vehicle import Vehicle
 
-TRAIN_KEYS = {"vehicle", "sim", "task", "ppo", "curriculum", "budget", "evaluation", "seed", "resume", "init_from", "progress", "mlflow"}
+TRAIN_KEYS = {
+    "vehicle",
+    "sim",
+    "task",
+    "ppo",
+    "curriculum",
+    "budget",
+    "evaluation",
+    "seed",
+    "resume",
+    "init_from",
+    "progress",
+    "mlflow",
+}
 CURRICULUM_KEYS = {"name", "stages", "warmup"}
 STAGE_KEYS = {"domain", "task", "ppo", "stop", "enabled"}
 
@@ -177,7 +190,8 @@ def _check_init_from(path: Path, first: Stage) -> None:
     differ = first.ppo.network_differences(saved)
     if differ:
         raise ConfigError(
-            "init_from", f"{path} has other networks than stage {first.name}'s ppo settings ({'; '.join(differ)}); set ppo.* to match"
+            "init_from",
+            f"{path} has other networks than stage {first.name}'s ppo settings ({'; '.join(differ)}); set ppo.* to match",
         )
 
 

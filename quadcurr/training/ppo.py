@@ -94,8 +94,12 @@ def save_checkpoint(model: PPO, path: Path, s: PPOSettings, header: PolicyHeader
     replacing ``path`` in one step so a kill never leaves half a file."""
     tmp = path.with_name(f".{path.stem}.tmp.zip")
     model.save(tmp)
-    metadata = {"format": FORMAT_VERSION, "num_timesteps": int(model.num_timesteps), "network": s.network,
-                "policy_header": dataclasses.asdict(header)}  # fmt: skip
+    metadata = {
+        "format": FORMAT_VERSION,
+        "num_timesteps": int(model.num_timesteps),
+        "network": s.network,
+        "policy_header": dataclasses.asdict(header),
+    }
     with zipfile.ZipFile(tmp, "a") as archive:
         archive.writestr(METADATA, json.dumps(metadata, indent=2))
     os.replace(tmp, path)

@@ -29,6 +29,8 @@ class PPOSettings:
     actor: tuple[int, ...] = (64, 64)
     critic: tuple[int, ...] = (64, 64)
     activation: Literal["tanh", "relu"] = "tanh"
+    # The initial exploration noise of a learner built from scratch; a stage that starts from a
+    # checkpoint goes on with the noise the checkpoint learned.
     log_std_init: float = 0.0
     # tanh on the Gaussian mean: SB3's unbounded mean drifts past the [-1, 1] clip and freezes
     # learning (training/policy.py); false gives SB3's stock MlpPolicy.
@@ -55,11 +57,20 @@ class PPOSettings:
     @property
     def network(self) -> dict[str, object]:
         """What fixes the learner's networks: a checkpoint only loads into the same."""
-        return {"actor": list(self.actor), "critic": list(self.critic), "activation": self.activation, "bounded_mean": self.bounded_mean}
+        return {
+            "actor": list(self.actor),
+            "critic": list(self.critic),
+            "activation": self.activation,
+            "bounded_mean": self.bounded_mean,
+        }
 
     def network_differences(self, saved: Mapping[str, object]) -> list[str]:
         """``key: saved …, config …`` for each network setting where ``saved`` differs."""
-        return [f"{key}: checkpoint {saved.get(key)!r}, config {value!r}" for key, value in self.network.items() if saved.get(key) != value]
+        return [
+            f"{key}: checkpoint {saved.get(key)!r}, config {value!r}"
+            for key, value in self.network.items()
+            if saved.get(key) != value
+        ]
 
 
 @dataclass(frozen=True)
