@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from quadcurr.controllers import Controller
-from quadcurr.sim.base import VEL, Simulator
+from quadcurr.sim.base import Simulator
 
 
 @dataclass
@@ -44,10 +44,8 @@ def fly(
     states[:, 0] = sim.states()
     for k in range(steps):
         if kicks and k in kicks:
-            kicked = states[:, k].copy()
-            kicked[:, VEL] += kicks[k]
-            sim.reset(kicked)
-            states[:, k] = kicked
+            sim.push(kicks[k])
+            states[:, k] = sim.states()
         rpms[:, k] = controller(states[:, k], targets[:, k])
         sim.step(rpms[:, k])
         states[:, k + 1] = sim.states()

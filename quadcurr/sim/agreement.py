@@ -8,6 +8,7 @@ from typing import Protocol
 import numpy as np
 
 from quadcurr.sim import SimSettings, make_simulator
+from quadcurr.sim.perturbation import Perturbation
 from quadcurr.sim.rotations import euler_to_quat
 from quadcurr.vehicle import Vehicle
 
@@ -57,9 +58,13 @@ def open_loop_scenarios(
     return scenarios
 
 
-def replay(vehicle: Vehicle, settings: SimSettings, start: np.ndarray, rpm: np.ndarray) -> np.ndarray:
+def replay(
+    vehicle: Vehicle, settings: SimSettings, start: np.ndarray, rpm: np.ndarray, perturbation: Perturbation | None = None
+) -> np.ndarray:
     """(steps + 1, 12) states of one drone flown open loop from ``start``."""
     sim = make_simulator(vehicle, settings, 1)
+    if perturbation is not None:
+        sim.set_perturbation(perturbation)
     sim.reset(start[None])
     out = [sim.states()[0]]
     for command in rpm:
@@ -82,20 +87,21 @@ def backend_agreement(
     seed: int = 0,
     random_start: StartSampler | None = None,
     vector_vehicle: Vehicle | None = None,
+    perturbation: Perturbation | None = None,
 ) -> dict:
     """Largest position and attitude gaps between PyBullet and the vector model.
 
     ``random_start`` draws where the random-RPM flight starts (default: at rest at (0, 0, 1));
-    ``vector_vehicle`` lets a test give the vector model a deliberately wrong vehicle and
-    check that the comparison notices.
+    ``perturbation`` (one drone's) applies to both; ``vector_vehicle`` lets a test give the
+    vector model a deliberately wrong vehicle and check that the comparison notices.
     """
     steps = int(round(horizon_s * settings.control_hz))
     rng = np.random.default_rng(seed)
     scenarios = open_loop_scenarios(vehicle, steps, rng, random_start or AtRest())
     per_scenario = {}
     for name, (start, rpm) in scenarios.items():
-        ref = replay(vehicle, replace(settings, backend="pybullet"), start, rpm)
-        vec = replay(vector_vehicle or vehicle, replace(settings, backend="vector"), start, rpm)
+        ref = replay(vehicle, replace(settings, backend="pybullet"), start, rpm, perturbation)
+        vec = replay(vector_vehicle or vehicle, replace(settings, backend="vector"), start, rpm, perturbation)
         per_scenario[name] = {
             "max_position_error_m": float(np.max(np.linalg.norm(ref[:, :3] - vec[:, :3], axis=1))),
             "max_attitude_error_deg": float(np.max(attitude_error_deg(ref[:, 3:6], vec[:, 3:6]))),

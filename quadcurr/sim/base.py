@@ -13,6 +13,7 @@ from typing import Literal, Protocol
 import numpy as np
 
 from quadcurr.configtools import check
+from quadcurr.sim.perturbation import Perturbation
 
 STATE_DIM = 12
 POS, EULER, VEL, OMEGA = slice(0, 3), slice(3, 6), slice(6, 9), slice(9, 12)
@@ -54,13 +55,23 @@ class Simulator(Protocol):
     n: int
 
     def reset(self, states: np.ndarray, indices: np.ndarray | None = None) -> None:
-        """Place drones ``indices`` (all when None) at (k, 12) ``states`` at rest in time."""
+        """Place drones ``indices`` (all when None) at (k, 12) ``states``; their motors turn at
+        hover RPM and their latency line holds that command."""
+
+    def set_perturbation(self, perturbation: Perturbation, indices: np.ndarray | None = None) -> None:
+        """How drones ``indices`` (all when None) differ from the model from now on."""
+
+    def push(self, delta_v: np.ndarray) -> None:
+        """Add (N, 3) ``delta_v`` to every drone's linear velocity (an impulse J gives J / m)."""
 
     def step(self, rpm: np.ndarray) -> None:
         """Hold (N, 4) RPMs for one control step (``substeps`` physics steps)."""
 
     def states(self) -> np.ndarray:
         """(N, 12) current states."""
+
+    def motor_speeds(self) -> np.ndarray:
+        """(N, 4) the RPM each motor turns at now."""
 
     def close(self) -> None:
         """Release what the backend holds (PyBullet servers)."""

@@ -8,6 +8,7 @@ before every physics step (PyBullet clears external forces after each ``stepSimu
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import os
 import sys
 import tempfile
@@ -19,6 +20,7 @@ import pybullet as p
 from pybullet_utils.bullet_client import BulletClient
 
 from quadcurr.sim.base import EULER, OMEGA, POS, VEL, SimSettings, check_states
+from quadcurr.sim.perturbation import Perturbation, motor_step
 from quadcurr.sim.rotations import euler_to_quat
 from quadcurr.vehicle import Vehicle
 
@@ -73,6 +75,9 @@ def _stdout_silenced() -> Iterator[None]:
         os.close(saved)
 
 
+_FIELDS = [f.name for f in dataclasses.fields(Perturbation)]
+
+
 class PyBulletSimulator:
     """N Crazyflies, one PyBullet physics server each (so they cannot collide)."""
 
@@ -97,6 +102,30 @@ class PyBulletSimulator:
                 self._bodies.append(body)
         self._motor_positions = [[m.x, m.y, 0.0] for m in vehicle.motors]
 
+        self._speed = np.full((n, 4), vehicle.hover_rpm)
+        self._line = [np.zeros((0, 4)) for _ in range(n)]
+        self._head = [0] * n
+        self.set_perturbation(Perturbation.nominal(n))
+
+    def set_perturbation(self, perturbation: Perturbation, indices: np.ndarray | None = None) -> None:
+        idx = np.arange(self.n) if indices is None else np.asarray(indices)
+        if indices is None:
+            self._perturbation = perturbation
+        else:
+            merged = {f: getattr(self._perturbation, f).copy() for f in _FIELDS}
+            for f in _FIELDS:
+                merged[f][idx] = getattr(perturbation, f)
+            self._perturbation = Perturbation(**merged)
+        p, v = self._perturbation, self.vehicle
+        self._kf = v.kf * p.thrust_scale
+        self._km_scale = p.torque_scale
+        self._alpha_up, self._alpha_down = p.motor_alphas(1.0 / self.settings.physics_hz)
+        for i in idx:
+            inertia = (np.asarray(v.inertia) * p.inertia_scale[i]).tolist()
+            self._clients[i].changeDynamics(self._bodies[i], -1, mass=v.mass * p.mass_scale[i], localInertiaDiagonal=inertia)
+            self._line[i] = np.full((int(p.latency_steps[i]), 4), v.hover_rpm)
+            self._head[i] = 0
+
     def reset(self, states: np.ndarray, indices: np.ndarray | None = None) -> None:
         idx = np.arange(self.n) if indices is None else np.asarray(indices)
         states = check_states(states, len(idx))
@@ -105,17 +134,43 @@ class PyBulletSimulator:
             client, body = self._clients[i], self._bodies[i]
             client.resetBasePositionAndOrientation(body, states[k, POS].tolist(), quats[k].tolist())
             client.resetBaseVelocity(body, states[k, VEL].tolist(), states[k, OMEGA].tolist())
+            self._speed[i] = self.vehicle.hover_rpm
+            self._line[i][:] = self.vehicle.hover_rpm
+            self._head[i] = 0
+
+    def push(self, delta_v: np.ndarray) -> None:
+        delta_v = np.asarray(delta_v, dtype=np.float64).reshape(self.n, 3)
+        for i, (client, body) in enumerate(zip(self._clients, self._bodies)):
+            linear, angular = client.getBaseVelocity(body)
+            client.resetBaseVelocity(body, (np.asarray(linear) + delta_v[i]).tolist(), angular)
 
     def step(self, rpm: np.ndarray) -> None:
         rpm = np.asarray(rpm, dtype=np.float64).reshape(self.n, 4)
-        thrust = self.vehicle.kf * rpm**2
-        yaw_torque = self.vehicle.km * (rpm**2 @ self.vehicle.motor_spin)
-        for i, (client, body) in enumerate(zip(self._clients, self._bodies)):
-            for _ in range(self.settings.substeps):
-                for position, force in zip(self._motor_positions, thrust[i]):
-                    client.applyExternalForce(body, -1, [0.0, 0.0, force], position, p.LINK_FRAME)
+        spin, force = self.vehicle.motor_spin, self._perturbation.external_force_N
+        pushed = np.any(force != 0.0, axis=1)
+        for _ in range(self.settings.substeps):
+            speed = self._motor_speeds_after(rpm)
+            thrust = self._kf * speed**2
+            yaw_torque = self.vehicle.km * ((speed**2 * self._km_scale) @ spin)
+            for i, (client, body) in enumerate(zip(self._clients, self._bodies)):
+                for position, f in zip(self._motor_positions, thrust[i]):
+                    client.applyExternalForce(body, -1, [0.0, 0.0, f], position, p.LINK_FRAME)
                 client.applyExternalTorque(body, -1, [0.0, 0.0, yaw_torque[i]], p.LINK_FRAME)
+                if pushed[i]:
+                    centre, _ = client.getBasePositionAndOrientation(body)
+                    client.applyExternalForce(body, -1, force[i].tolist(), centre, p.WORLD_FRAME)
                 client.stepSimulation()
+
+    def _motor_speeds_after(self, commands: np.ndarray) -> np.ndarray:
+        """(N, 4) motor speeds for this physics step: each drone's command from its latency
+        line, then one step of the motors' first-order response."""
+        received = commands.copy()
+        for i, line in enumerate(self._line):
+            if len(line):
+                received[i], line[self._head[i]] = line[self._head[i]].copy(), commands[i]
+                self._head[i] = (self._head[i] + 1) % len(line)
+        self._speed = motor_step(received, self._speed, self._alpha_up[:, None], self._alpha_down[:, None])
+        return self._speed
 
     def states(self) -> np.ndarray:
         out = np.empty((self.n, 12))
@@ -127,6 +182,9 @@ class PyBulletSimulator:
             out[i, VEL] = linear
             out[i, OMEGA] = angular
         return out
+
+    def motor_speeds(self) -> np.ndarray:
+        return self._speed.copy()
 
     def close(self) -> None:
         for client in self._clients:

@@ -13,6 +13,7 @@ import numba
 import numpy as np
 
 from quadcurr.sim.base import EULER, OMEGA, POS, VEL, SimSettings, check_states
+from quadcurr.sim.perturbation import Perturbation
 from quadcurr.sim.rotations import euler_to_quat
 from quadcurr.vehicle import Vehicle
 
@@ -27,34 +28,61 @@ def _step_kernel(
     motor_xy: np.ndarray,
     motor_spin: np.ndarray,
     inertia: np.ndarray,
-    mass: float,
-    kf: float,
-    km: float,
+    mass: np.ndarray,
+    kf: np.ndarray,
+    km: np.ndarray,
+    force: np.ndarray,
+    alpha_up: np.ndarray,
+    alpha_down: np.ndarray,
+    motor: np.ndarray,
+    latency: np.ndarray,
+    line: np.ndarray,
+    head: np.ndarray,
     gravity: float,
     damping: float,
     dt: float,
     substeps: int,
     ground: bool,
 ) -> None:
+    """Advance every drone by one control step of ``substeps`` physics steps. Per drone:
+    ``mass`` (N,), ``inertia`` (N, 3), ``kf``/``km`` (N, 4), ``force`` (N, 3) world frame,
+    motor lag ``alpha_up``/``alpha_down`` (N,) and ``motor`` (N, 4) the motors' RPM, and a
+    latency line ``line`` (N, L, 4) of ``latency`` (N,) commands with its ``head`` (N,)."""
     n = pos.shape[0]
-    ixx, iyy, izz = inertia[0], inertia[1], inertia[2]
     for i in range(n):
-        # Rotor forces are constant over the control step: fold them into body-frame wrench.
-        thrust = 0.0
-        tau_x = 0.0
-        tau_y = 0.0
-        tau_z = 0.0
-        for j in range(4):
-            f = kf * rpm[i, j] * rpm[i, j]
-            thrust += f
-            tau_x += motor_xy[j, 1] * f
-            tau_y -= motor_xy[j, 0] * f
-            tau_z += motor_spin[j] * km * rpm[i, j] * rpm[i, j]
+        ixx, iyy, izz = inertia[i, 0], inertia[i, 1], inertia[i, 2]
+        m = mass[i]
+        lag = latency[i]
         px, py, pz = pos[i, 0], pos[i, 1], pos[i, 2]
         qx, qy, qz, qw = quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3]
         vx, vy, vz = vel[i, 0], vel[i, 1], vel[i, 2]
         wx, wy, wz = omega[i, 0], omega[i, 1], omega[i, 2]
         for _ in range(substeps):
+            # What the motors receive now (the command of ``lag`` physics steps ago), and the
+            # speed they reach within this step; the wrench of that speed acts for the step.
+            thrust = 0.0
+            tau_x = 0.0
+            tau_y = 0.0
+            tau_z = 0.0
+            for j in range(4):
+                command = rpm[i, j]
+                if lag > 0:
+                    queued = line[i, head[i], j]
+                    line[i, head[i], j] = command
+                    command = queued
+                alpha = alpha_up[i] if command > motor[i, j] else alpha_down[i]
+                if alpha >= 1.0:
+                    motor[i, j] = command
+                else:
+                    motor[i, j] += alpha * (command - motor[i, j])
+                w = motor[i, j]
+                f = kf[i, j] * w * w
+                thrust += f
+                tau_x += motor_xy[j, 1] * f
+                tau_y -= motor_xy[j, 0] * f
+                tau_z += motor_spin[j] * km[i, j] * w * w
+            if lag > 0:
+                head[i] = (head[i] + 1) % lag
             # Rotation matrix body -> world.
             r00 = 1.0 - 2.0 * (qy * qy + qz * qz)
             r01 = 2.0 * (qx * qy - qz * qw)
@@ -68,9 +96,9 @@ def _step_kernel(
             # Linear: thrust along body z, gravity, damping.
             speed = np.sqrt(vx * vx + vy * vy + vz * vz)
             lin_damp = damping * (1.0 + speed)
-            ax = thrust * r02 / mass - lin_damp * vx
-            ay = thrust * r12 / mass - lin_damp * vy
-            az = thrust * r22 / mass - gravity - lin_damp * vz
+            ax = thrust * r02 / m - lin_damp * vx + force[i, 0] / m
+            ay = thrust * r12 / m - lin_damp * vy + force[i, 1] / m
+            az = thrust * r22 / m - gravity - lin_damp * vz + force[i, 2] / m
             # Angular, in the body frame: Euler's equations plus damping.
             bx = r00 * wx + r10 * wy + r20 * wz
             by = r01 * wx + r11 * wy + r21 * wz
@@ -145,7 +173,32 @@ class VectorSimulator:
         self._out = np.empty((n, 12))
         self._motor_xy = vehicle.motor_xy
         self._motor_spin = vehicle.motor_spin
-        self._inertia = np.asarray(vehicle.inertia, dtype=np.float64)
+        self._speed = np.full((n, 4), vehicle.hover_rpm)
+        self._line = np.zeros((n, 0, 4))
+        self._head = np.zeros(n, dtype=np.int64)
+        self.set_perturbation(Perturbation.nominal(n))
+
+    def set_perturbation(self, perturbation: Perturbation, indices: np.ndarray | None = None) -> None:
+        idx = slice(None) if indices is None else np.asarray(indices)
+        if indices is None:
+            n = self.n
+            self._mass, self._inertia = np.empty(n), np.empty((n, 3))
+            self._kf, self._km, self._force = np.empty((n, 4)), np.empty((n, 4)), np.empty((n, 3))
+            self._alpha_up, self._alpha_down = np.empty(n), np.empty(n)
+            self._latency = np.zeros(n, dtype=np.int64)
+        p, v = perturbation, self.vehicle
+        self._mass[idx] = v.mass * p.mass_scale
+        self._inertia[idx] = np.asarray(v.inertia) * p.inertia_scale
+        self._kf[idx] = v.kf * p.thrust_scale
+        self._km[idx] = v.km * p.torque_scale
+        self._force[idx] = p.external_force_N
+        self._alpha_up[idx], self._alpha_down[idx] = p.motor_alphas(1.0 / self.settings.physics_hz)
+        self._latency[idx] = p.latency_steps
+        longest = int(self._latency.max(initial=0))
+        if longest > self._line.shape[1]:
+            grown = np.full((self.n, longest, 4), self.vehicle.hover_rpm)
+            grown[:, : self._line.shape[1]] = self._line
+            self._line = grown
 
     def reset(self, states: np.ndarray, indices: np.ndarray | None = None) -> None:
         idx = slice(None) if indices is None else np.asarray(indices)
@@ -154,6 +207,12 @@ class VectorSimulator:
         self._quat[idx] = euler_to_quat(states[:, EULER])
         self._vel[idx] = states[:, VEL]
         self._omega[idx] = states[:, OMEGA]
+        self._speed[idx] = self.vehicle.hover_rpm
+        self._line[idx] = self.vehicle.hover_rpm
+        self._head[idx] = 0
+
+    def push(self, delta_v: np.ndarray) -> None:
+        self._vel += np.asarray(delta_v, dtype=np.float64).reshape(self.n, 3)
 
     def step(self, rpm: np.ndarray) -> None:
         rpm = np.ascontiguousarray(rpm, dtype=np.float64).reshape(self.n, 4)
@@ -167,9 +226,16 @@ class VectorSimulator:
             self._motor_xy,
             self._motor_spin,
             self._inertia,
-            v.mass,
-            v.kf,
-            v.km,
+            self._mass,
+            self._kf,
+            self._km,
+            self._force,
+            self._alpha_up,
+            self._alpha_down,
+            self._speed,
+            self._latency,
+            self._line,
+            self._head,
             v.gravity,
             s.damping,
             1.0 / s.physics_hz,
@@ -180,6 +246,10 @@ class VectorSimulator:
     def states(self) -> np.ndarray:
         _states_kernel(self._pos, self._quat, self._vel, self._omega, self._out)
         return self._out.copy()
+
+    def motor_speeds(self) -> np.ndarray:
+        """(N, 4) the RPM the motors turn at now (the command, without lag or latency)."""
+        return self._speed.copy()
 
     def close(self) -> None:
         """Nothing to release: the drones are plain arrays."""
