@@ -3,6 +3,7 @@ defaults:
   - vehicle: cf2x
   - sim: default
   - scenario: robust
+  - dynamics: nominal        # a fixed or sampled model mismatch for every scenario
   - controller: ppo
   - _self_
 

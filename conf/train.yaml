@@ -4,6 +4,7 @@ defaults:
   - sim: default
   - task: paper
   - ppo: fast
+  - dynamics: nominal       # the model mismatch every episode draws (a stage may override it)
   - curriculum: three_stage
   - scenario@evaluation.scenario: robust
   - _self_

@@ -7,8 +7,12 @@ integral_limit: 0.05
 integral_zone: 0.1
 max_tilt_deg: 12.0
 tilt_p: 100.0
+tilt_i: 0.0          # 1/s³, roll/pitch integral of the tilt error
+tilt_integral_limit: 0.2
 tilt_d: 18.0
 yaw_p: 16.0
+yaw_i: 0.0           # 1/s³, yaw integral (within integral_zone)
+yaw_integral_limit: 0.5
 yaw_d: 8.0
 max_yaw_error_deg: 45.0
 rpm_band: null        # null: 0 … max RPM; 0.05: the policy's ±5 % around hover

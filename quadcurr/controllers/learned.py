@@ -21,7 +21,7 @@ from quadcurr.configtools import build
 from quadcurr.controllers.inputs import as_batch, batch_targets
 from quadcurr.errors import PolicyLoadError
 from quadcurr.task.actions import ActionSettings, actions_to_rpm
-from quadcurr.task.observation import ObservationSettings, observe
+from quadcurr.task.observation import ObservationSettings, PolicyMemory
 
 FORMAT_VERSION = 1
 ACTIVATIONS = {"tanh": np.tanh, "relu": lambda x: np.maximum(x, 0.0)}
@@ -38,6 +38,7 @@ class PolicyHeader:
     hover_rpm: float
     max_rpm: float
     default_target: tuple[float, float, float, float]  # the training target (x, y, z, yaw rad)
+    control_dt: float | None = None  # s between calls; what a policy with memory integrates over
 
 
 class LearnedPolicy:
@@ -57,11 +58,16 @@ class LearnedPolicy:
             raise PolicyLoadError(f"the actor must output 4 motor commands, it outputs {expected}")
         self.weights = [np.asarray(w, dtype=np.float64) for w in weights]
         self.biases = [np.asarray(b, dtype=np.float64) for b in biases]
+        if header.observation.has_memory and not (header.control_dt and header.control_dt > 0):
+            raise PolicyLoadError("a policy with memory needs its control period (control_dt) in its header")
         self.header = header
         self._activation = ACTIVATIONS[header.activation]
+        self._memory = PolicyMemory(header.observation, 0, header.control_dt or 0.0)
 
     def reset(self, n: int) -> None:
-        """Stateless: nothing to forget."""
+        """Forget the memory (integral, previous action) and prepare for ``n`` drones; call it
+        at the start of every flight. A call with another number of drones resets too."""
+        self._memory = PolicyMemory(self.header.observation, n, self.header.control_dt or 0.0)
 
     def actions(self, obs: np.ndarray) -> np.ndarray:
         """Deterministic actions in [−1, 1] for (N, obs_dim) observations."""
@@ -76,9 +82,12 @@ class LearnedPolicy:
     def __call__(self, states: np.ndarray | Sequence[float], target: np.ndarray | Sequence[float] | None = None) -> np.ndarray:
         batch, single = as_batch(states, 12, "state")
         targets = batch_targets(self.header.default_target if target is None else target, len(batch))
-        obs = observe(batch, targets, self.header.observation)
+        if len(self._memory.integral) != len(batch):
+            self.reset(len(batch))
+        actions = self.actions(self._memory.observe(batch, targets))
+        self._memory.record(actions)
         h = self.header
-        rpm = actions_to_rpm(self.actions(obs), h.hover_rpm, h.max_rpm, h.action)
+        rpm = actions_to_rpm(actions, h.hover_rpm, h.max_rpm, h.action)
         return rpm[0] if single else rpm
 
     def save(self, path: Path) -> None:

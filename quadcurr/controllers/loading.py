@@ -24,7 +24,7 @@ from quadcurr.vehicle import Vehicle
 SHIPPED_POLICY = Path(__file__).resolve().parent.parent / "pretrained" / POLICY_FILE
 
 
-def header_for(task: TaskSettings, vehicle: Vehicle, activation: str, bounded_mean: bool) -> PolicyHeader:
+def header_for(task: TaskSettings, vehicle: Vehicle, activation: str, bounded_mean: bool, control_dt: float) -> PolicyHeader:
     return PolicyHeader(
         observation=task.observation,
         action=task.action,
@@ -33,6 +33,7 @@ def header_for(task: TaskSettings, vehicle: Vehicle, activation: str, bounded_me
         hover_rpm=vehicle.hover_rpm,
         max_rpm=vehicle.max_rpm,
         default_target=task.target.as_array(),
+        control_dt=control_dt if task.observation.has_memory else None,
     )
 
 

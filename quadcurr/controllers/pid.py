@@ -31,8 +31,12 @@ class PIDGains:
     integral_zone: float = 0.1  # m: integrate only this close to the target (no wind-up on the way)
     max_tilt_deg: float = 12.0  # the commanded tilt stays below the spec's 15°
     tilt_p: float = 100.0  # 1/s²
+    tilt_i: float = 0.0  # 1/s³: removes a steady roll/pitch torque (unequal motors)
+    tilt_integral_limit: float = 0.2  # rad·s
     tilt_d: float = 18.0  # 1/s
     yaw_p: float = 16.0  # 1/s²
+    yaw_i: float = 0.0  # 1/s³: removes a steady yaw torque (unequal motors)
+    yaw_integral_limit: float = 0.5  # rad·s
     yaw_d: float = 8.0  # 1/s
     max_yaw_error_deg: float = 45.0  # the yaw error the loop acts on is saturated here
     # None: motors use 0 … max RPM; a fraction b limits them to hover·(1 ± b), e.g. 0.05 for
@@ -43,6 +47,10 @@ class PIDGains:
         check(0 < self.max_tilt_deg < 60, "max_tilt_deg", f"must lie in (0, 60), got {self.max_tilt_deg}")
         check(self.integral_limit >= 0, "integral_limit", f"must be non-negative, got {self.integral_limit}")
         check(self.integral_zone >= 0, "integral_zone", f"must be non-negative, got {self.integral_zone}")
+        check(self.yaw_i >= 0, "yaw_i", f"must be non-negative, got {self.yaw_i}")
+        check(self.tilt_i >= 0, "tilt_i", f"must be non-negative, got {self.tilt_i}")
+        check(self.tilt_integral_limit >= 0, "tilt_integral_limit", f"must be non-negative, got {self.tilt_integral_limit}")
+        check(self.yaw_integral_limit >= 0, "yaw_integral_limit", f"must be non-negative, got {self.yaw_integral_limit}")
         check(self.max_yaw_error_deg > 0, "max_yaw_error_deg", f"must be positive, got {self.max_yaw_error_deg}")
         check(self.rpm_band is None or 0 < self.rpm_band <= 1, "rpm_band", f"must lie in (0, 1] or be null, got {self.rpm_band}")
         for name in ("position_p", "position_i", "position_d"):
@@ -63,9 +71,13 @@ class PIDController:
         self._unmix = np.linalg.inv(mixer_matrix(vehicle))
         self._inertia = np.asarray(vehicle.inertia)  # principal axes = body axes
         self._integral = np.zeros((0, 3))
+        self._yaw_integral = np.zeros(0)
+        self._tilt_integral = np.zeros((0, 2))
 
     def reset(self, n: int) -> None:
         self._integral = np.zeros((n, 3))
+        self._yaw_integral = np.zeros(n)
+        self._tilt_integral = np.zeros((n, 2))
 
     def __call__(self, states: np.ndarray | Sequence[float], target: np.ndarray | Sequence[float]) -> np.ndarray:
         batch, single = as_batch(states, 12, "state")
@@ -97,11 +109,15 @@ class PIDController:
         omega_body = np.einsum("nji,nj->ni", rot, s[:, 9:12])
         yaw_limit = np.radians(g.max_yaw_error_deg)
         yaw_error = np.clip(wrap_angle(targets[:, 3] - s[:, 5]), -yaw_limit, yaw_limit)
+        limit = g.tilt_integral_limit
+        self._tilt_integral = np.clip(self._tilt_integral + tilt_error[:, :2] * self.dt, -limit, limit)
+        near = near[:, 0]
+        self._yaw_integral = np.clip(self._yaw_integral + near * yaw_error * self.dt, -g.yaw_integral_limit, g.yaw_integral_limit)
         angular_accel = np.stack(
             [
-                g.tilt_p * tilt_error[:, 0] - g.tilt_d * omega_body[:, 0],
-                g.tilt_p * tilt_error[:, 1] - g.tilt_d * omega_body[:, 1],
-                g.yaw_p * yaw_error - g.yaw_d * omega_body[:, 2],
+                g.tilt_p * tilt_error[:, 0] + g.tilt_i * self._tilt_integral[:, 0] - g.tilt_d * omega_body[:, 0],
+                g.tilt_p * tilt_error[:, 1] + g.tilt_i * self._tilt_integral[:, 1] - g.tilt_d * omega_body[:, 1],
+                g.yaw_p * yaw_error + g.yaw_i * self._yaw_integral - g.yaw_d * omega_body[:, 2],
             ],
             axis=1,
         )

@@ -10,6 +10,7 @@ import numpy as np
 from quadcurr.sim import SimSettings, make_simulator
 from quadcurr.task.core import StabilizationTask, StepResult
 from quadcurr.task.domains import InitDomain
+from quadcurr.task.dynamics import DynamicsRanges
 from quadcurr.task.settings import TaskSettings
 from quadcurr.vehicle import Vehicle, load_vehicle
 
@@ -43,6 +44,7 @@ class QuadStabilizationEnv(gym.Env):
         sim: SimSettings | None = None,
         task: TaskSettings | None = None,
         domain: InitDomain | None = None,
+        dynamics: DynamicsRanges | None = None,
     ) -> None:
         self.vehicle = vehicle or load_vehicle()
         self.task = StabilizationTask(
@@ -50,6 +52,7 @@ class QuadStabilizationEnv(gym.Env):
             self.vehicle,
             task or TaskSettings(),
             domain or InitDomain(),
+            dynamics=dynamics,
         )
         dim = self.task.obs_dim
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (dim,), np.float32)

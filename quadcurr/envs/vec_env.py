@@ -23,6 +23,7 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices,
 from quadcurr.sim import SimSettings, make_simulator
 from quadcurr.task.core import StabilizationTask
 from quadcurr.task.domains import InitDomain
+from quadcurr.task.dynamics import DynamicsRanges
 from quadcurr.task.settings import TaskSettings
 from quadcurr.vehicle import Vehicle
 
@@ -38,8 +39,9 @@ class QuadVecEnv(VecEnv):
         task: TaskSettings,
         domain: InitDomain,
         seed: int | None = None,
+        dynamics: DynamicsRanges | None = None,
     ) -> None:
-        self.task = StabilizationTask(make_simulator(vehicle, sim, n_envs), vehicle, task, domain, seed)
+        self.task = StabilizationTask(make_simulator(vehicle, sim, n_envs), vehicle, task, domain, seed, dynamics)
         dim = self.task.obs_dim
         super().__init__(
             n_envs,

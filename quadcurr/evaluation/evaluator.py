@@ -9,6 +9,7 @@ can be recomputed from ``trials.csv``, and every row of ``trials.csv`` from the 
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,11 +27,13 @@ from quadcurr.controllers.pid import PIDController, PIDGains
 from quadcurr.errors import ConfigError
 from quadcurr.evaluation import plots
 from quadcurr.evaluation.flights import fly_plan
-from quadcurr.evaluation.rollout import Flights
-from quadcurr.evaluation.scenarios import Scenario, load_scenario
+from quadcurr.evaluation.mismatch import mismatch_figure, perturbation_bins, perturbation_columns
+from quadcurr.evaluation.rollout import Flights, draw_mismatch
+from quadcurr.evaluation.scenarios import MismatchScenario, Scenario, load_scenario
 from quadcurr.evaluation.scoring import score_segments, summarize, summarize_groups
 from quadcurr.runfiles import SUMMARY_FILE
 from quadcurr.sim.base import SimSettings
+from quadcurr.task.dynamics import DynamicsRanges, load_dynamics
 from quadcurr.tracking import Tracker, TrackingSettings
 from quadcurr.vehicle import Vehicle
 
@@ -47,6 +50,7 @@ PLOTS = {
     ],
     "disturbance": [("recovery.png", plots.recovery), ("states.png", plots.states_over_time), ("rpms.png", plots.rpms_over_time)],
 }
+PLOTS["mismatch"] = [("mismatch.png", mismatch_figure), *PLOTS["robust"]]
 
 
 @dataclass(frozen=True)
@@ -62,9 +66,11 @@ class EvaluationRequest:
     workers: int
     progress: bool
     tracking: TrackingSettings
+    dynamics: DynamicsRanges | None = None  # the perturbations the flights draw (None: the model)
 
 
 EVALUATE_KEYS = {
+    "dynamics",
     "vehicle",
     "sim",
     "scenario",
@@ -108,6 +114,7 @@ def load_request(cfg: DictConfig) -> EvaluationRequest:
     seed = cfg.get("seed", 0)
     if not isinstance(seed, int):
         raise ConfigError("seed", f"must be an integer, got {seed!r}")
+    dynamics = mismatch_dynamics(scenario, load_dynamics(cfg.get("dynamics"), "dynamics"), sim)
     return EvaluationRequest(
         scenario,
         controller,
@@ -118,7 +125,26 @@ def load_request(cfg: DictConfig) -> EvaluationRequest:
         workers,
         bool(cfg.get("progress", True)),
         build(TrackingSettings, cfg.get("mlflow"), "mlflow"),
+        dynamics,
     )
+
+
+def mismatch_dynamics(scenario: Scenario, dynamics: DynamicsRanges, sim: SimSettings) -> DynamicsRanges | None:
+    """What the flights draw: ``scenario=mismatch``'s held-out ranges, else ``dynamics``
+    (nominal: None). A latency as long as a flight is refused."""
+    if isinstance(scenario, MismatchScenario):
+        if not dynamics.is_nominal:
+            raise ConfigError(
+                "dynamics", "scenario=mismatch draws every trial from its own held_out ranges; leave dynamics nominal"
+            )
+        assert scenario.held_out is not None
+        dynamics, key = scenario.held_out, "scenario.held_out"
+    else:
+        key = "dynamics"
+    if dynamics.is_nominal:
+        return None
+    dynamics.check_latency(scenario.plan(0, sim.dt, 1.0).steps * sim.dt, key)
+    return dynamics
 
 
 def check_positive(value: Any, key: str) -> int:
@@ -129,6 +155,8 @@ def check_positive(value: Any, key: str) -> int:
 
 def _fly(request: EvaluationRequest) -> tuple[Flights, pd.DataFrame]:
     plan = request.scenario.plan(request.seed, request.sim.dt, request.vehicle.mass)
+    if request.dynamics is not None:
+        plan.mismatch = draw_mismatch(request.dynamics, len(plan.starts), request.seed, request.sim.physics_hz)
     bar = None
     if request.progress:
         from tqdm import tqdm
@@ -139,7 +167,10 @@ def _fly(request: EvaluationRequest) -> tuple[Flights, pd.DataFrame]:
     finally:
         if bar is not None:
             bar.close()
-    return flights, score_segments(flights, plan.segments)
+    rows = score_segments(flights, plan.segments)
+    if plan.mismatch is not None:
+        rows = pd.concat([rows, perturbation_columns(plan.mismatch, rows["trial"], request.sim.physics_hz)], axis=1)
+    return flights, rows
 
 
 def _training_run_id(policy_source: str | None) -> str | None:
@@ -181,9 +212,12 @@ def score_evaluation(request: EvaluationRequest) -> tuple[Flights, pd.DataFrame,
         "backend": request.sim.backend,
         "policy": policy,
         "seed": request.seed,
+        "dynamics": None if request.dynamics is None else dataclasses.asdict(request.dynamics),
         "overall": summarize(rows),
         request.scenario.group_key: summarize_groups(rows),
     }
+    if request.dynamics is not None:
+        metrics["perturbations"] = perturbation_bins(rows)
     return flights, rows, metrics
 
 

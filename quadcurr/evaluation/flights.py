@@ -18,7 +18,7 @@ TRIALS_PER_CHUNK = 5  # PyBullet flights per worker task: small enough for a liv
 def _fly_chunk(plan: FlightPlan, controller: Controller, vehicle: Vehicle, settings: SimSettings) -> Flights:
     sim = make_simulator(vehicle, settings, len(plan.starts))
     try:
-        return fly(sim, controller, plan.starts, plan.targets, plan.steps, plan.kicks)
+        return fly(sim, controller, plan.starts, plan.targets, plan.steps, plan.kicks, plan.mismatch)
     finally:
         sim.close()
 

@@ -17,7 +17,9 @@ import numpy as np
 
 from quadcurr.configtools import build, check, to_plain
 from quadcurr.errors import ConfigError
+from quadcurr.evaluation.rollout import Mismatch
 from quadcurr.task.domains import InitDomain, PositionRegion
+from quadcurr.task.dynamics import DynamicsRanges
 from quadcurr.task.settings import Target
 
 
@@ -36,11 +38,13 @@ class FlightPlan:
     steps: int
     segments: list[Segment]
     kicks: dict[int, np.ndarray] = field(default_factory=dict)  # step -> (N, 3) Δv
+    mismatch: Mismatch | None = None  # per flight: model mismatch and observation noise
 
     def subset(self, trials: np.ndarray) -> FlightPlan:
         """The same plan for a subset of the flights (for parallel workers); segments dropped."""
         kicks = {k: v[trials] for k, v in self.kicks.items()}
-        return FlightPlan(self.starts[trials], self.targets[trials], self.steps, [], kicks)
+        mismatch = None if self.mismatch is None else self.mismatch.subset(trials)
+        return FlightPlan(self.starts[trials], self.targets[trials], self.steps, [], kicks, mismatch)
 
 
 def split_evenly(total: int, groups: int) -> list[int]:
@@ -197,8 +201,27 @@ class DisturbanceScenario:
         return FlightPlan(starts, np.tile(target, (trials, steps + 1, 1)), steps, segments, kicks)
 
 
-SCENARIOS = {"robust": RobustScenario, "inspection": InspectionScenario, "disturbance": DisturbanceScenario}
-Scenario = RobustScenario | InspectionScenario | DisturbanceScenario
+@dataclass(frozen=True)
+class MismatchScenario(RobustScenario):
+    """The robust protocol flown by vehicles that differ from the model: every trial its own
+    perturbation, drawn from ``held_out`` with the evaluation's seed (none of the draws the
+    training saw)."""
+
+    name: Literal["mismatch"] = "mismatch"  # type: ignore[assignment]
+    held_out: DynamicsRanges | None = None
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        check(self.held_out is not None, "held_out", "needs the ranges to draw from, e.g. /dynamics@held_out: crazyflie")
+
+
+SCENARIOS = {
+    "robust": RobustScenario,
+    "inspection": InspectionScenario,
+    "disturbance": DisturbanceScenario,
+    "mismatch": MismatchScenario,
+}
+Scenario = RobustScenario | InspectionScenario | DisturbanceScenario | MismatchScenario
 
 
 def load_scenario(values: Any, key: str, trials: int | None = None) -> Scenario:

@@ -50,6 +50,9 @@ task:
     kind: heading
     clip_position: 0.3
     position_scale: 1.0
+    integral_gain: 0.0
+    integral_limit: 0.1
+    previous_action: false
   reward:
     constant: 25.0
     target_weight: 20.0
@@ -89,6 +92,38 @@ ppo:
   log_std_init: -1.4
   bounded_mean: true
   torch_threads: 1
+dynamics:
+  name: nominal
+  mass_scale:
+  - 1.0
+  - 1.0
+  inertia_scale:
+  - 1.0
+  - 1.0
+  thrust_scale:
+  - 1.0
+  - 1.0
+  torque_scale:
+  - 1.0
+  - 1.0
+  motor_tau_up_s:
+  - 0.0
+  - 0.0
+  motor_tau_down_s:
+  - 0.0
+  - 0.0
+  latency_s:
+  - 0.0
+  - 0.0
+  external_force_N:
+  - 0.0
+  - 0.0
+  observation_noise:
+    position_m: 0.0
+    attitude_rad: 0.0
+    velocity_mps: 0.0
+    rates_radps: 0.0
+  spread: 1.0
 curriculum:
   stages:
     warmup:

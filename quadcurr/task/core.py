@@ -14,7 +14,8 @@ import numpy as np
 from quadcurr.sim.base import OMEGA, POS, Simulator
 from quadcurr.task.actions import actions_to_rpm
 from quadcurr.task.domains import InitDomain
-from quadcurr.task.observation import observe
+from quadcurr.task.dynamics import DynamicsRanges
+from quadcurr.task.observation import PolicyMemory
 from quadcurr.task.reward import RewardTerms, compute_reward, exploration_height
 from quadcurr.task.settings import TaskSettings
 from quadcurr.vehicle import Vehicle
@@ -45,8 +46,12 @@ class StabilizationTask:
         settings: TaskSettings,
         domain: InitDomain,
         seed: int | None = None,
+        dynamics: DynamicsRanges | None = None,
     ) -> None:
+        """``dynamics``: the model mismatch each episode draws (and the observation noise);
+        None or nominal draws nothing, so the task runs exactly as without it."""
         self.sim = sim
+        self.dynamics = None if dynamics is None or dynamics.is_nominal else dynamics
         self.n = sim.n
         self.vehicle = vehicle
         self.settings = settings
@@ -60,6 +65,7 @@ class StabilizationTask:
         self.height_bound = np.zeros(self.n)
         self.prev_omega = np.zeros((self.n, 3))
         self.states = np.zeros((self.n, 12))
+        self.memory = PolicyMemory(settings.observation, self.n, sim.settings.dt)
 
     @property
     def obs_dim(self) -> int:
@@ -83,6 +89,8 @@ class StabilizationTask:
             self.targets[idx] = targets
         else:
             self.targets[idx] = self.settings.target.as_array()
+        if self.dynamics is not None and self.dynamics.perturbs_dynamics:
+            self.sim.set_perturbation(self.dynamics.sample(self.rng, len(idx), self.sim.settings.physics_hz), idx)
         self.sim.reset(states, idx)
         current = self.sim.states()[idx]
         self.states[idx] = current
@@ -91,7 +99,8 @@ class StabilizationTask:
         self.start_distance[idx] = np.linalg.norm(current[:, POS] - tgt[:, :3], axis=1)
         self.height_bound[idx] = exploration_height(current[:, 2], tgt[:, 2], self.settings.reward)
         self.prev_omega[idx] = current[:, OMEGA]
-        return observe(current, tgt, self.settings.observation)
+        self.memory.reset(idx)
+        return self.memory.observe(self._observed(current), tgt, idx)
 
     def step(self, actions: np.ndarray) -> StepResult:
         rpm = actions_to_rpm(actions, self.vehicle.hover_rpm, self.vehicle.max_rpm, self.settings.action)
@@ -114,5 +123,13 @@ class StabilizationTask:
         ends[self.settings.tilt_limit] |= tilted
         terminated = ends["terminate"]
         truncated = (ends["truncate"] | (self.steps >= self.max_steps)) & ~terminated
-        obs = observe(states, self.targets, self.settings.observation)
+        self.memory.record(actions)
+        obs = self.memory.observe(self._observed(states), self.targets)
         return StepResult(obs, terms.total, terminated, truncated, terms, states, rpm)
+
+    def _observed(self, states: np.ndarray) -> np.ndarray:
+        """The states as the policy sees them (with the dynamics' observation noise); the
+        reward and the episode's end always use the true ones."""
+        if self.dynamics is None:
+            return states
+        return self.dynamics.noise.apply(states, self.rng)

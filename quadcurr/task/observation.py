@@ -11,6 +11,17 @@
 far starts look like the nearby ones the early stages trained on. ``position_scale``
 multiplies the (clipped) error the network sees: an input scaling (1: metres, where the
 spec's last centimetres are inputs of 0.01).
+
+A policy that sees only the current state cannot remove a constant offset (a weaker motor,
+a heavier battery, wind). Two options give it memory, kept by :class:`PolicyMemory` — the
+same code in training and in the deployed controller, reset at every episode:
+
+- ``integral_gain`` > 0 appends the integrated (clipped) position error and the integrated
+  yaw error, I ← clip(I + e·dt, ±``integral_limit``) per axis (position in the world frame,
+  observed in the heading frame for ``heading``), observed as gain · I: the policy's
+  integral action, for thrust, weight and force offsets and for a yaw torque imbalance;
+- ``previous_action`` appends the action of the step before (zeros after a reset), what a
+  policy needs to act through motor lag and latency.
 """
 
 from __future__ import annotations
@@ -32,9 +43,19 @@ class ObservationSettings:
     kind: Literal["paper", "relative", "heading"] = "paper"
     clip_position: float | None = None  # m; None: no saturation
     position_scale: float = 1.0  # observed error = scale · error (relative and heading kinds)
+    integral_gain: float = 0.0  # 1/(m·s); 0: no integral in the observation
+    integral_limit: float = 0.1  # m·s per axis (anti-windup)
+    previous_action: bool = False
 
     def __post_init__(self) -> None:
         check(self.position_scale > 0, "position_scale", f"must be positive, got {self.position_scale}")
+        check(self.integral_gain >= 0, "integral_gain", f"must be non-negative, got {self.integral_gain}")
+        check(self.integral_limit > 0, "integral_limit", f"must be positive, got {self.integral_limit}")
+        check(
+            self.kind != "paper" or (self.integral_gain == 0 and not self.previous_action),
+            "kind",
+            "the paper's raw state has no target to integrate or memory; use relative or heading",
+        )
         check(
             self.clip_position is None or self.clip_position > 0,
             "clip_position",
@@ -43,18 +64,65 @@ class ObservationSettings:
 
     @property
     def dim(self) -> int:
-        return OBS_DIMS[self.kind]
+        return OBS_DIMS[self.kind] + (4 if self.integral_gain > 0 else 0) + (4 if self.previous_action else 0)
+
+    @property
+    def has_memory(self) -> bool:
+        return self.integral_gain > 0 or self.previous_action
 
 
-def observe(states: np.ndarray, targets: np.ndarray, settings: ObservationSettings) -> np.ndarray:
-    """(N, dim) float32 observations of (N, 12) ``states`` for (N, 4) ``targets``."""
-    if settings.kind == "paper":
-        return states.astype(np.float32)
+class PolicyMemory:
+    """What a policy with memory carries from step to step, for N drones (see the module
+    docstring): :meth:`observe` at every step, :meth:`record` the action taken."""
+
+    def __init__(self, settings: ObservationSettings, n: int, dt: float) -> None:
+        self.settings, self.dt = settings, dt
+        self.integral = np.zeros((n, 4))  # x, y, z (world), yaw
+        self.previous_action = np.zeros((n, 4))
+
+    def reset(self, indices: np.ndarray | slice = slice(None)) -> None:
+        self.integral[indices] = 0.0
+        self.previous_action[indices] = 0.0
+
+    def observe(self, states: np.ndarray, targets: np.ndarray, indices: np.ndarray | slice = slice(None)) -> np.ndarray:
+        """The observation of drones ``indices`` now, after integrating their current error."""
+        s = self.settings
+        obs = observe(states, targets, s)
+        if not s.has_memory:
+            return obs
+        parts = [obs]
+        if s.integral_gain > 0:
+            yaw = states[:, EULER][:, 2]
+            error = np.column_stack([_clipped_error(states, targets, s), wrap_angle(yaw - targets[:, 3])])
+            self.integral[indices] = np.clip(self.integral[indices] + error * self.dt, -s.integral_limit, s.integral_limit)
+            integral = self.integral[indices].copy()
+            if s.kind == "heading":
+                integral[:, :3] = yaw_rotation(yaw, integral[:, :3])
+            parts.append((s.integral_gain * integral).astype(np.float32))
+        if s.previous_action:
+            parts.append(self.previous_action[indices].astype(np.float32))
+        return np.concatenate(parts, axis=1)
+
+    def record(self, actions: np.ndarray) -> None:
+        """The actions (clipped to [−1, 1], as executed) all N drones just took."""
+        self.previous_action[:] = np.clip(actions, -1.0, 1.0)
+
+
+def _clipped_error(states: np.ndarray, targets: np.ndarray, settings: ObservationSettings) -> np.ndarray:
+    """p − p_T with its length saturated at ``clip_position`` (direction kept)."""
     error = states[:, POS] - targets[:, :3]
     if settings.clip_position is not None:
         length = np.linalg.norm(error, axis=1, keepdims=True)
         error = error * np.minimum(1.0, settings.clip_position / np.maximum(length, 1e-12))
-    error = error * settings.position_scale
+    return error
+
+
+def observe(states: np.ndarray, targets: np.ndarray, settings: ObservationSettings) -> np.ndarray:
+    """(N, d) float32 observations of (N, 12) ``states`` for (N, 4) ``targets``: the state
+    part, without the memory :class:`PolicyMemory` appends."""
+    if settings.kind == "paper":
+        return states.astype(np.float32)
+    error = _clipped_error(states, targets, settings) * settings.position_scale
     yaw = states[:, EULER][:, 2]
     yaw_error = wrap_angle(yaw - targets[:, 3])
     roll_pitch = states[:, 3:5]

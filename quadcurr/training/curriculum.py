@@ -24,6 +24,7 @@ from quadcurr.errors import ConfigError, PolicyLoadError
 from quadcurr.evaluation.scenarios import Scenario, load_scenario
 from quadcurr.sim.base import SimSettings
 from quadcurr.task.domains import InitDomain
+from quadcurr.task.dynamics import DynamicsRanges, load_dynamics
 from quadcurr.task.settings import TaskSettings
 from quadcurr.tracking import TrackingSettings
 from quadcurr.training.settings import PPOSettings, RunSettings, StopSettings
@@ -34,6 +35,7 @@ TRAIN_KEYS = {
     "sim",
     "task",
     "ppo",
+    "dynamics",
     "curriculum",
     "budget",
     "evaluation",
@@ -44,7 +46,7 @@ TRAIN_KEYS = {
     "mlflow",
 }
 CURRICULUM_KEYS = {"name", "stages", "warmup"}
-STAGE_KEYS = {"domain", "task", "ppo", "stop", "enabled"}
+STAGE_KEYS = {"domain", "task", "ppo", "dynamics", "stop", "enabled"}
 
 
 @dataclass(frozen=True)
@@ -54,10 +56,7 @@ class Stage:
     task: TaskSettings
     ppo: PPOSettings
     stop: StopSettings
-
-    def policy_header(self, vehicle: Vehicle) -> PolicyHeader:
-        """How this stage's policy observes and acts, for the controller exported from it."""
-        return header_for(self.task, vehicle, self.ppo.activation, self.ppo.bounded_mean)
+    dynamics: DynamicsRanges  # the model mismatch its episodes draw
 
 
 @dataclass(frozen=True)
@@ -103,6 +102,10 @@ class TrainPlan:
     sim: SimSettings
     run: RunSettings
     evaluation: FinalEvaluation | None = None
+
+    def policy_header(self, stage: Stage) -> PolicyHeader:
+        """How ``stage``'s policy observes and acts, for the controller exported from it."""
+        return header_for(stage.task, self.vehicle, stage.ppo.activation, stage.ppo.bounded_mean, self.sim.dt)
 
 
 def _merged(base: Any, override: Any) -> Any:
@@ -159,6 +162,7 @@ def _load_stages(cfg: DictConfig, stages_cfg: Any, budget: Budget) -> tuple[Stag
                 task=build(TaskSettings, _merged(cfg.get("task"), stage_cfg.get("task")), f"{key}.task"),
                 ppo=build(PPOSettings, _merged(cfg.get("ppo"), stage_cfg.get("ppo")), f"{key}.ppo"),
                 stop=build(StopSettings, _merged(stage_cfg.get("stop"), budget.stop), f"{key}.stop"),
+                dynamics=_stage_dynamics(cfg, stage_cfg, key),
             )
         )
     if not stages:
@@ -174,6 +178,15 @@ def _load_stages(cfg: DictConfig, stages_cfg: Any, budget: Budget) -> tuple[Stag
                     f"{value!r} differs from stage {first.name}'s {first.ppo.network[setting]!r}: every stage goes on with the networks of the one before",
                 )
     return tuple(stages)
+
+
+def _stage_dynamics(cfg: DictConfig, stage_cfg: DictConfig, key: str) -> DynamicsRanges:
+    """The global ``dynamics`` with the stage's own on top; its latency must fit an episode."""
+    source = f"{key}.dynamics" if stage_cfg.get("dynamics") is not None else "dynamics"
+    dynamics = load_dynamics(_merged(cfg.get("dynamics"), stage_cfg.get("dynamics")), source)
+    episode_s = _merged(cfg.get("task"), stage_cfg.get("task")).get("episode_s", 5.0)
+    dynamics.check_latency(float(episode_s), source)
+    return dynamics
 
 
 def _check_init_from(path: Path, first: Stage) -> None:

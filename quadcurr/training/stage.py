@@ -22,7 +22,7 @@ from quadcurr.controllers.learned import LearnedPolicy
 from quadcurr.controllers.loading import policy_from_state_dict
 from quadcurr.envs.vec_env import QuadVecEnv
 from quadcurr.evaluation.metrics import trial_metrics
-from quadcurr.evaluation.rollout import fly
+from quadcurr.evaluation.rollout import draw_mismatch, fly
 from quadcurr.runfiles import BEST, CHECKPOINT, FINAL, POLICY_FILE
 from quadcurr.sim import make_simulator
 from quadcurr.training.curriculum import Stage, TrainPlan
@@ -43,13 +43,15 @@ def plateau_reached(history: list[tuple[int, float]], window: int, tolerance: fl
 
 
 def spec_success_rate(plan: TrainPlan, stage: Stage, policy: LearnedPolicy) -> dict[str, float]:
-    """Deterministic flights from the stage's domain, scored by the specification."""
+    """Deterministic flights from the stage's domain, each with a perturbation from the
+    stage's dynamics (the same ones at every check), scored by the specification."""
     rule = stage.stop.spec
     assert rule is not None
     sim = make_simulator(plan.vehicle, plan.sim, rule.trials)
     starts = stage.domain.sample(np.random.default_rng(EVAL_SEED), rule.trials)
     targets = np.tile(np.asarray(stage.task.target.as_array()), (rule.trials, 1))
-    flights = fly(sim, policy, starts, targets, int(round(rule.seconds / plan.sim.dt)))
+    mismatch = draw_mismatch(stage.dynamics, rule.trials, EVAL_SEED, plan.sim.physics_hz)
+    flights = fly(sim, policy, starts, targets, int(round(rule.seconds / plan.sim.dt)), mismatch=mismatch)
     sim.close()
     results = trial_metrics(flights.t, flights.states, flights.targets)
     return {
@@ -101,7 +103,7 @@ class StageRun:
                 self._save(FINAL)
         else:
             self._save(FINAL)
-        policy = policy_from_state_dict(_read_policy_tensors(final), stage.policy_header(self.plan.vehicle))
+        policy = policy_from_state_dict(_read_policy_tensors(final), self.plan.policy_header(stage))
         policy.save(self.stage_dir / POLICY_FILE)
         (self.stage_dir / CHECKPOINT).unlink(missing_ok=True)
         self.save_progress()
@@ -124,7 +126,7 @@ class StageRun:
         torch.set_num_threads(stage.ppo.torch_threads)
         # A distinct, reproducible stream per stage and attempt.
         seed = self.plan.run.seed * 1000 + self.index + 100 * (record.attempt - 1)
-        env = QuadVecEnv(stage.ppo.n_envs, self.plan.vehicle, self.plan.sim, stage.task, stage.domain, seed)
+        env = QuadVecEnv(stage.ppo.n_envs, self.plan.vehicle, self.plan.sim, stage.task, stage.domain, seed, stage.dynamics)
         if (self.stage_dir / CHECKPOINT).exists():
             self.model = load_ppo(self.stage_dir / CHECKPOINT, env, stage.ppo, seed)
         elif self.first_policy is None:
@@ -196,7 +198,7 @@ class StageRun:
         """Score the current policy on the stage's spec check; with keep-best, a new best is
         saved as ``best.zip``. Logs the result (or, with ``log=False``, returns it too, for the
         caller to log with its own metrics). Returns the success rate."""
-        policy = policy_from_state_dict(self.model.policy.state_dict(), self.stage.policy_header(self.plan.vehicle))
+        policy = policy_from_state_dict(self.model.policy.state_dict(), self.plan.policy_header(self.stage))
         result = spec_success_rate(self.plan, self.stage, policy)
         success = result["eval/success_rate"]
         score = (success, -result["eval/pos_error_m_median"])
@@ -234,7 +236,7 @@ class StageRun:
     # helpers --------------------------------------------------------------------------------
     def _save(self, name: str) -> None:
         """The learner and the progress that goes with it (its step count, best score)."""
-        save_checkpoint(self.model, self.stage_dir / name, self.stage.ppo, self.stage.policy_header(self.plan.vehicle))
+        save_checkpoint(self.model, self.stage_dir / name, self.stage.ppo, self.plan.policy_header(self.stage))
         self.save_progress()
 
     def _count_time(self) -> float:

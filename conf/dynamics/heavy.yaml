@@ -1,0 +1,6 @@
+# One corner of dynamics/crazyflie.yaml alone, the rest as the model: 20 % more mass (battery and decks), inertia as the model.
+defaults:
+  - nominal
+  - _self_
+name: heavy
+mass_scale: 1.2

@@ -1,0 +1,252 @@
+"""The ``dynamics`` group: ranges validated by key, draws inside them and reproducible, the
+task drawing one perturbation per episode, noise only on what the policy sees, and the
+policy's memory the same in training and deployment."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from quadcurr.controllers.learned import LearnedPolicy
+from quadcurr.controllers.loading import header_for
+from quadcurr.envs.vec_env import QuadVecEnv
+from quadcurr.errors import ConfigError
+from quadcurr.evaluation.rollout import draw_mismatch, fly
+from quadcurr.sim import SimSettings, make_simulator
+from quadcurr.task.domains import InitDomain, PositionRegion
+from quadcurr.task.dynamics import load_dynamics
+from quadcurr.task.observation import ObservationSettings, PolicyMemory
+from quadcurr.task.settings import TaskSettings
+from quadcurr.training.curriculum import load_plan
+from quadcurr.vehicle import Vehicle
+
+NEAR = InitDomain(position=PositionRegion("cylinder", (0.0, 0.0, 1.0), radius=0.3, height=0.3), yaw_deg=(-180, 180))
+
+
+def crazyflie(composer, *overrides: str):
+    return load_dynamics(composer("train", ["dynamics=crazyflie", *overrides]).dynamics, "dynamics")
+
+
+def test_draws_stay_inside_their_ranges_and_follow_the_seed(composer) -> None:
+    ranges = crazyflie(composer)
+    p = ranges.sample(np.random.default_rng(0), 5000, 240)
+    ratio = p.torque_scale / p.thrust_scale  # the drone's torque-to-thrust draw, the same for its four motors
+    np.testing.assert_allclose(ratio, np.repeat(ratio[:, :1], 4, axis=1), rtol=1e-12)
+    for name, values in [
+        ("mass_scale", p.mass_scale),
+        ("inertia_scale", p.inertia_scale),
+        ("thrust_scale", p.thrust_scale),
+        ("torque_scale", ratio),
+        ("motor_tau_up_s", p.motor_tau_up_s),
+        ("motor_tau_down_s", p.motor_tau_down_s),
+        ("external_force_N", p.external_force_N),
+    ]:
+        lo, hi = getattr(ranges, name)
+        assert lo <= values.min() and values.max() <= hi, name
+        assert values.max() - values.min() > 0.9 * (hi - lo), f"{name} does not span its range"
+    assert p.latency_steps.min() == 0 and p.latency_steps.max() == round(0.04 * 240)
+    assert len(np.unique(p.thrust_scale[:, 0] - p.thrust_scale[:, 1])) > 1000, "every motor draws its own"
+    again = ranges.sample(np.random.default_rng(0), 5000, 240)
+    np.testing.assert_array_equal(p.thrust_scale, again.thrust_scale)
+
+
+def test_spread_shrinks_every_range_towards_the_model(composer) -> None:
+    half = crazyflie(composer, "dynamics.spread=0.5")
+    assert half.effective("mass_scale") == pytest.approx((0.95, 1.1)) and half.effective("latency_s") == pytest.approx(
+        (0.0, 0.02)
+    )
+    assert half.noise.attitude_rad == pytest.approx(0.01)
+    assert crazyflie(composer, "dynamics.spread=0").is_nominal
+
+
+def test_a_single_number_fixes_a_value(composer) -> None:
+    ranges = crazyflie(composer, "dynamics.thrust_scale=0.9", "dynamics.latency_s=0.02")
+    assert ranges.thrust_scale == (0.9, 0.9) and ranges.latency_s == (0.02, 0.02)
+    assert set(ranges.sample(np.random.default_rng(1), 10, 240).latency_steps) == {5}
+
+
+@pytest.mark.parametrize(
+    ("override", "key"),
+    [
+        ("dynamics.motor_tau_up_s=-0.1", "dynamics.motor_tau_up_s"),
+        ("dynamics.thrust_scale=0", "dynamics.thrust_scale"),
+        ("dynamics.mass_scale=[1.2,0.9]", "dynamics.mass_scale"),
+        ("dynamics.latency_s=5.0", "dynamics.latency_s"),
+        ("+curriculum.stages.omega3.dynamics.latency_s=6.0", "curriculum.stages.omega3.dynamics.latency_s"),
+        ("dynamics.observation_noise.position_m=-1", "dynamics.observation_noise.position_m"),
+        ("+dynamics.wind=1", "dynamics.wind"),
+        ("dynamics.spread=1.5", "dynamics.spread"),
+    ],
+)
+def test_bad_dynamics_fail_before_training_naming_the_key(composer, override: str, key: str) -> None:
+    with pytest.raises(ConfigError) as info:
+        load_plan(composer("train", ["dynamics=crazyflie", override]))
+    assert info.value.key == key
+
+
+def task_env(vehicle: Vehicle, dynamics, observation: ObservationSettings | None = None, seed: int = 0) -> QuadVecEnv:
+    task = TaskSettings(observation=observation or ObservationSettings(kind="heading", clip_position=0.3))
+    return QuadVecEnv(16, vehicle, SimSettings(), task, NEAR, seed, dynamics)
+
+
+def test_every_episode_draws_its_own_perturbation(composer, vehicle: Vehicle) -> None:
+    env = task_env(vehicle, crazyflie(composer))
+    env.reset()
+    first = env.task.sim._mass.copy()
+    assert len(np.unique(first)) == 16
+    lo, hi = crazyflie(composer).mass_scale
+    assert np.all((first >= vehicle.mass * lo) & (first <= vehicle.mass * hi))
+    env.task.reset(np.array([3]))
+    second = env.task.sim._mass
+    assert second[3] != first[3] and np.array_equal(np.delete(second, 3), np.delete(first, 3))
+
+
+def test_nominal_dynamics_draw_nothing(composer, vehicle: Vehicle) -> None:
+    nominal = load_dynamics(composer("train").dynamics, "dynamics")
+    runs = []
+    for dynamics in (None, nominal):
+        env = task_env(vehicle, dynamics)
+        obs = [env.reset()]
+        actions = np.random.default_rng(2).uniform(-1, 1, (30, 16, 4))
+        obs += [env.step(a)[0] for a in actions]
+        runs.append(np.array(obs))
+    np.testing.assert_array_equal(runs[0], runs[1])
+
+
+def test_noise_reaches_the_observation_only(composer, vehicle: Vehicle) -> None:
+    """With noise alone, the flight and its reward are the noise-free ones; only what the
+    policy observes differs, by about the configured standard deviation."""
+    noisy = crazyflie(
+        composer,
+        "dynamics.mass_scale=1",
+        "dynamics.inertia_scale=1",
+        "dynamics.thrust_scale=1",
+        "dynamics.torque_scale=1",
+        "dynamics.motor_tau_up_s=0",
+        "dynamics.motor_tau_down_s=0",
+        "dynamics.latency_s=0",
+        "dynamics.external_force_N=0",
+    )
+    assert not noisy.perturbs_dynamics and not noisy.is_nominal
+    relative = ObservationSettings(kind="relative")  # the position error as is: its noise alone
+    clean_env, noisy_env = task_env(vehicle, None, relative), task_env(vehicle, noisy, relative)
+    clean_obs, noisy_obs = clean_env.reset(), noisy_env.reset()
+    diffs = [noisy_obs[:, :3] - clean_obs[:, :3]]
+    for a in np.random.default_rng(0).uniform(-0.3, 0.3, (20, 16, 4)):
+        clean = clean_env.task.step(a)
+        rough = noisy_env.task.step(a)
+        np.testing.assert_array_equal(clean.states, rough.states)
+        np.testing.assert_array_equal(clean.reward, rough.reward)
+        diffs.append(rough.obs[:, :3] - clean.obs[:, :3])
+    assert np.std(np.concatenate(diffs)) == pytest.approx(0.002, rel=0.2)
+
+
+def test_the_integral_and_the_previous_action_by_hand() -> None:
+    settings = ObservationSettings(
+        kind="heading", clip_position=0.3, integral_gain=10.0, integral_limit=0.05, previous_action=True
+    )
+    memory = PolicyMemory(settings, 1, dt=0.1)
+    state = np.zeros((1, 12))
+    state[0, :3] = (0.0, 0.2, 1.0)  # 20 cm off in y, facing +y (yaw 90°)
+    state[0, 5] = np.pi / 2
+    target = np.array([[0.0, 0.0, 1.0, np.radians(80.0)]])  # 10° of yaw error
+    first = memory.observe(state, target)
+    assert first.shape == (1, 13 + 4 + 4)
+    # world integral (0, 0.02, 0) seen from a heading of 90°: straight ahead (+x of the body)
+    np.testing.assert_allclose(first[0, 13:17], [10 * 0.02, 0.0, 0.0, 10 * np.radians(10.0) * 0.1], atol=1e-6)
+    np.testing.assert_array_equal(first[0, 17:], 0.0)
+    memory.record(np.array([[0.5, -2.0, 0.0, 1.0]]))
+    for _ in range(5):
+        last = memory.observe(state, target)
+    np.testing.assert_allclose(last[0, 13:17], [10 * 0.05, 0.0, 0.0, 10 * 0.05], atol=1e-6)  # capped at the limit
+    np.testing.assert_array_equal(last[0, 17:], [0.5, -1.0, 0.0, 1.0])  # as executed: clipped
+    memory.reset()
+    np.testing.assert_allclose(memory.observe(state, target)[0, 13:16], [0.2, 0.0, 0.0], atol=1e-6)
+
+
+def test_the_deployed_policy_remembers_exactly_as_in_training(vehicle: Vehicle) -> None:
+    """A policy with memory flown by the evaluator (LearnedPolicy, its own memory) takes the
+    very actions it takes in the training env (the task's memory), step for step."""
+    settings = ObservationSettings(kind="heading", clip_position=0.3, integral_gain=10.0, previous_action=True)
+    task = TaskSettings(observation=settings, episode_s=2.0)
+    rng = np.random.default_rng(5)
+    dims = [settings.dim, 32, 4]
+    weights = [rng.normal(0, 0.5, (dims[i + 1], dims[i])) for i in range(2)]
+    biases = [rng.normal(0, 0.1, dims[i + 1]) for i in range(2)]
+    policy = LearnedPolicy(weights, biases, header_for(task, vehicle, "tanh", True, SimSettings().dt))
+    env = QuadVecEnv(8, vehicle, SimSettings(), task, NEAR, seed=3)
+    obs = env.reset()
+    starts = env.task.states.copy()
+    trained = []
+    for _ in range(40):
+        actions = policy.actions(obs)
+        trained.append(actions)
+        obs = env.task.step(actions).obs
+    flights = fly(make_simulator(vehicle, SimSettings(), 8), policy, starts, np.tile([0.0, 0.0, 1.0, 0.0], (8, 1)), 40)
+    rpm = vehicle.hover_rpm * (1 + task.action.scale * np.array(trained))
+    np.testing.assert_allclose(flights.rpms[:, :40].transpose(1, 0, 2), rpm, rtol=1e-6)
+
+
+def test_mismatch_draws_are_per_flight_and_reproducible(composer) -> None:
+    ranges = crazyflie(composer)
+    a, b = draw_mismatch(ranges, 12, 7, 240), draw_mismatch(ranges, 12, 7, 240)
+    assert a is not None and b is not None
+    np.testing.assert_array_equal(a.perturbation.thrust_scale, b.perturbation.thrust_scale)
+    np.testing.assert_array_equal(a.observation_noise(5), b.observation_noise(5))
+    part = a.subset(np.array([4, 5]))
+    np.testing.assert_array_equal(part.observation_noise(5), a.observation_noise(5)[4:6])  # batching changes nothing
+    other = draw_mismatch(ranges, 12, 8, 240)
+    assert not np.array_equal(a.perturbation.thrust_scale, other.perturbation.thrust_scale)
+    assert draw_mismatch(load_dynamics(composer("train").dynamics, "dynamics"), 12, 7, 240) is None
+
+
+def evaluate_cli(tmp_path: Path, *overrides: str):
+    import subprocess
+    import sys
+
+    return subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "quadcurr.cli",
+            "evaluate",
+            "progress=false",
+            "mlflow.enabled=false",
+            "backend=vector",
+            f"hydra.run.dir={tmp_path}/out",
+            *overrides,
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+
+
+def test_scenario_mismatch_reports_success_per_perturbation_bin(tmp_path: Path) -> None:
+    result = evaluate_cli(tmp_path, "scenario=mismatch", "controller=pid", "trials=12", "seed=4")
+    assert result.returncode == 0, result.stderr
+    metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    rows = pd.read_csv(tmp_path / "out" / "trials.csv")
+    assert metrics["scenario"] == "mismatch" and metrics["dynamics"]["name"] == "crazyflie"
+    assert len(rows) == 12 and rows["mass_scale"].between(0.9, 1.2).all() and rows["latency_ms"].between(0, 40).all()
+    for name, bins in metrics["perturbations"].items():
+        assert sum(b["trials"] for b in bins) == 12, name
+        counted = [(rows[name] >= b["from"]) & (rows[name] <= b["to"]) for b in bins]
+        assert all(c.sum() >= b["trials"] for c, b in zip(counted, bins))
+    assert (tmp_path / "out" / "mismatch.png").exists()
+
+
+def test_a_fixed_perturbation_applies_to_every_trial(tmp_path: Path) -> None:
+    result = evaluate_cli(tmp_path, "controller=pid", "trials=6", "dynamics.thrust_scale=0.9", "dynamics.latency_s=0.02")
+    assert result.returncode == 0, result.stderr
+    rows = pd.read_csv(tmp_path / "out" / "trials.csv")
+    np.testing.assert_allclose(rows["thrust_scale_mean"], 0.9)
+    np.testing.assert_allclose(rows["latency_ms"], 1000 * round(0.02 * 240) / 240)
+    refused = evaluate_cli(tmp_path / "x", "scenario=mismatch", "controller=pid", "dynamics.thrust_scale=0.9")
+    assert refused.returncode == 2 and "invalid config 'dynamics'" in refused.stderr
+    too_late = evaluate_cli(tmp_path / "y", "controller=pid", "dynamics.latency_s=9")
+    assert too_late.returncode == 2 and "dynamics.latency_s" in too_late.stderr
