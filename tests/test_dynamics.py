@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from test_evaluate import evaluate
 
 from quadcurr.controllers.learned import LearnedPolicy
 from quadcurr.controllers.loading import header_for
@@ -205,25 +206,7 @@ def test_mismatch_draws_are_per_flight_and_reproducible(composer) -> None:
 
 
 def evaluate_cli(tmp_path: Path, *overrides: str):
-    import subprocess
-    import sys
-
-    return subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "quadcurr.cli",
-            "evaluate",
-            "progress=false",
-            "mlflow.enabled=false",
-            "backend=vector",
-            f"hydra.run.dir={tmp_path}/out",
-            *overrides,
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    return evaluate(tmp_path, "backend=vector", *overrides)
 
 
 def test_scenario_mismatch_reports_success_per_perturbation_bin(tmp_path: Path) -> None:
