@@ -233,3 +233,13 @@ def test_a_fixed_perturbation_applies_to_every_trial(tmp_path: Path) -> None:
     assert refused.returncode == 2 and "invalid config 'dynamics'" in refused.stderr
     too_late = evaluate_cli(tmp_path / "y", "controller=pid", "dynamics.latency_s=9")
     assert too_late.returncode == 2 and "dynamics.latency_s" in too_late.stderr
+
+
+def test_the_integral_holds_outside_its_zone() -> None:
+    settings = ObservationSettings(kind="relative", integral_gain=1.0, integral_limit=1.0, integral_zone=0.1)
+    memory = PolicyMemory(settings, 2, dt=0.5)
+    states = np.zeros((2, 12))
+    states[:, 2] = 1.0
+    states[0, 0], states[1, 0] = 0.05, 0.5  # 5 cm (inside) and 50 cm (outside) off in x
+    obs = memory.observe(states, np.tile([0.0, 0.0, 1.0, 0.0], (2, 1)))
+    np.testing.assert_allclose(obs[:, 12], [0.025, 0.0], atol=1e-7)

@@ -13,6 +13,7 @@ observation:
   position_scale: 1.0     # the network sees scale · (clipped) position error
   integral_gain: 0.0      # 1/(m·s): > 0 appends gain · ∫(clipped error) dt, the policy's integral action
   integral_limit: 0.1     # m·s per axis, the integral's anti-windup bound
+  integral_zone: null     # m: integrate only this close to the target; null: always
   previous_action: false  # append the action of the step before (for motor lag and latency)
 reward:                   # R = 25 − 20·Te − 100·E + 20·S − 18·we
   constant: 25.0

@@ -52,6 +52,7 @@ task:
     position_scale: 1.0
     integral_gain: 0.0
     integral_limit: 0.1
+    integral_zone: null
     previous_action: false
   reward:
     constant: 25.0

@@ -19,7 +19,8 @@ same code in training and in the deployed controller, reset at every episode:
 - ``integral_gain`` > 0 appends the integrated (clipped) position error and the integrated
   yaw error, I ← clip(I + e·dt, ±``integral_limit``) per axis (position in the world frame,
   observed in the heading frame for ``heading``), observed as gain · I: the policy's
-  integral action, for thrust, weight and force offsets and for a yaw torque imbalance;
+  integral action, for thrust, weight and force offsets and for a yaw torque imbalance. With
+  ``integral_zone`` it integrates only while the position error is below it (else holds);
 - ``previous_action`` appends the action of the step before (zeros after a reset), what a
   policy needs to act through motor lag and latency.
 """
@@ -45,12 +46,14 @@ class ObservationSettings:
     position_scale: float = 1.0  # observed error = scale · error (relative and heading kinds)
     integral_gain: float = 0.0  # 1/(m·s); 0: no integral in the observation
     integral_limit: float = 0.1  # m·s per axis (anti-windup)
+    integral_zone: float | None = None  # m: integrate only this close to the target (None: always)
     previous_action: bool = False
 
     def __post_init__(self) -> None:
         check(self.position_scale > 0, "position_scale", f"must be positive, got {self.position_scale}")
         check(self.integral_gain >= 0, "integral_gain", f"must be non-negative, got {self.integral_gain}")
         check(self.integral_limit > 0, "integral_limit", f"must be positive, got {self.integral_limit}")
+        check(self.integral_zone is None or self.integral_zone > 0, "integral_zone", f"must be positive or null, got {self.integral_zone}")
         check(
             self.kind != "paper" or (self.integral_gain == 0 and not self.previous_action),
             "kind",
@@ -93,7 +96,10 @@ class PolicyMemory:
         parts = [obs]
         if s.integral_gain > 0:
             yaw = states[:, EULER][:, 2]
-            error = np.column_stack([_clipped_error(states, targets, s), wrap_angle(yaw - targets[:, 3])])
+            position_error = _clipped_error(states, targets, s)
+            error = np.column_stack([position_error, wrap_angle(yaw - targets[:, 3])])
+            if s.integral_zone is not None:  # far away the integral holds: no wind-up on the way in
+                error *= np.linalg.norm(position_error, axis=1, keepdims=True) < s.integral_zone
             self.integral[indices] = np.clip(self.integral[indices] + error * self.dt, -s.integral_limit, s.integral_limit)
             integral = self.integral[indices].copy()
             if s.kind == "heading":
