@@ -114,7 +114,7 @@ def load_request(cfg: DictConfig) -> EvaluationRequest:
     seed = cfg.get("seed", 0)
     if not isinstance(seed, int):
         raise ConfigError("seed", f"must be an integer, got {seed!r}")
-    dynamics = mismatch_dynamics(scenario, load_dynamics(cfg.get("dynamics"), "dynamics"), sim)
+    dynamics = mismatch_dynamics(scenario, load_dynamics(cfg.get("dynamics"), "dynamics"))
     return EvaluationRequest(
         scenario,
         controller,
@@ -129,7 +129,7 @@ def load_request(cfg: DictConfig) -> EvaluationRequest:
     )
 
 
-def mismatch_dynamics(scenario: Scenario, dynamics: DynamicsRanges, sim: SimSettings) -> DynamicsRanges | None:
+def mismatch_dynamics(scenario: Scenario, dynamics: DynamicsRanges) -> DynamicsRanges | None:
     """What the flights draw: ``scenario=mismatch``'s held-out ranges, else ``dynamics``
     (nominal: None). A latency as long as a flight is refused."""
     if isinstance(scenario, MismatchScenario):
@@ -143,7 +143,7 @@ def mismatch_dynamics(scenario: Scenario, dynamics: DynamicsRanges, sim: SimSett
         key = "dynamics"
     if dynamics.is_nominal:
         return None
-    dynamics.check_latency(scenario.plan(0, sim.dt, 1.0).steps * sim.dt, key)
+    dynamics.check_latency(scenario.duration_s, key)
     return dynamics
 
 

@@ -75,6 +75,10 @@ class RobustScenario:
             self.trials >= len(self.regions), "trials", f"needs at least one per region ({len(self.regions)}), got {self.trials}"
         )
 
+    @property
+    def duration_s(self) -> float:
+        return self.seconds
+
     def plan(self, seed: int, dt: float, mass: float) -> FlightPlan:
         trials = self.trials
         rng = np.random.default_rng(seed)
@@ -143,6 +147,10 @@ class InspectionScenario:
         for i, w in enumerate(self.all_waypoints()):
             check(w.hold_s > 1, f"waypoints[{i}].hold_s", f"must exceed 1 s, got {w.hold_s}")
 
+    @property
+    def duration_s(self) -> float:
+        return sum(w.hold_s for w in self.all_waypoints())
+
     def all_waypoints(self) -> list[Waypoint]:
         named = [dataclasses.replace(w, label=w.label or f"wp{i + 1}") for i, w in enumerate(self.waypoints)]
         return named + (self.wall.waypoints() if self.wall else [])
@@ -180,6 +188,10 @@ class DisturbanceScenario:
         check(0 <= self.push_at_s < self.seconds - 1, "push_at_s", "must leave more than 1 s after the push")
         check(self.direction is None or np.linalg.norm(self.direction) > 0, "direction", "must be non-zero or null")
         check(self.trials >= len(self.impulses_Ns), "trials", "needs at least one per impulse size")
+
+    @property
+    def duration_s(self) -> float:
+        return self.seconds
 
     def plan(self, seed: int, dt: float, mass: float) -> FlightPlan:
         trials = self.trials

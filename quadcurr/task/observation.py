@@ -53,7 +53,11 @@ class ObservationSettings:
         check(self.position_scale > 0, "position_scale", f"must be positive, got {self.position_scale}")
         check(self.integral_gain >= 0, "integral_gain", f"must be non-negative, got {self.integral_gain}")
         check(self.integral_limit > 0, "integral_limit", f"must be positive, got {self.integral_limit}")
-        check(self.integral_zone is None or self.integral_zone > 0, "integral_zone", f"must be positive or null, got {self.integral_zone}")
+        check(
+            self.integral_zone is None or self.integral_zone > 0,
+            "integral_zone",
+            f"must be positive or null, got {self.integral_zone}",
+        )
         check(
             self.kind != "paper" or (self.integral_gain == 0 and not self.previous_action),
             "kind",

@@ -155,14 +155,15 @@ def _load_stages(cfg: DictConfig, stages_cfg: Any, budget: Budget) -> tuple[Stag
             continue
         if stage_cfg.get("domain") is None:
             raise ConfigError(f"{key}.domain", "every stage needs an initialization domain")
+        task = build(TaskSettings, _merged(cfg.get("task"), stage_cfg.get("task")), f"{key}.task")
         stages.append(
             Stage(
                 name=str(name),
                 domain=build(InitDomain, stage_cfg.domain, f"{key}.domain"),
-                task=build(TaskSettings, _merged(cfg.get("task"), stage_cfg.get("task")), f"{key}.task"),
+                task=task,
                 ppo=build(PPOSettings, _merged(cfg.get("ppo"), stage_cfg.get("ppo")), f"{key}.ppo"),
                 stop=build(StopSettings, _merged(stage_cfg.get("stop"), budget.stop), f"{key}.stop"),
-                dynamics=_stage_dynamics(cfg, stage_cfg, key),
+                dynamics=_stage_dynamics(cfg, stage_cfg, key, task.episode_s),
             )
         )
     if not stages:
@@ -180,12 +181,11 @@ def _load_stages(cfg: DictConfig, stages_cfg: Any, budget: Budget) -> tuple[Stag
     return tuple(stages)
 
 
-def _stage_dynamics(cfg: DictConfig, stage_cfg: DictConfig, key: str) -> DynamicsRanges:
+def _stage_dynamics(cfg: DictConfig, stage_cfg: DictConfig, key: str, episode_s: float) -> DynamicsRanges:
     """The global ``dynamics`` with the stage's own on top; its latency must fit an episode."""
     source = f"{key}.dynamics" if stage_cfg.get("dynamics") is not None else "dynamics"
     dynamics = load_dynamics(_merged(cfg.get("dynamics"), stage_cfg.get("dynamics")), source)
-    episode_s = _merged(cfg.get("task"), stage_cfg.get("task")).get("episode_s", 5.0)
-    dynamics.check_latency(float(episode_s), source)
+    dynamics.check_latency(episode_s, source)
     return dynamics
 
 

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from quadcurr.controllers.checkpoint import POLICY_TENSORS, read_tensors
 from quadcurr.controllers.learned import LearnedPolicy
 from quadcurr.controllers.loading import policy_from_state_dict
 from quadcurr.envs.vec_env import QuadVecEnv
@@ -103,7 +104,7 @@ class StageRun:
                 self._save(FINAL)
         else:
             self._save(FINAL)
-        policy = policy_from_state_dict(_read_policy_tensors(final), self.plan.policy_header(stage))
+        policy = policy_from_state_dict(read_tensors(final, POLICY_TENSORS), self.plan.policy_header(stage))
         policy.save(self.stage_dir / POLICY_FILE)
         (self.stage_dir / CHECKPOINT).unlink(missing_ok=True)
         self.save_progress()
@@ -148,7 +149,7 @@ class StageRun:
         if spec is not None and (spec.keep_best or record.stop_reason is None):
             # The last policy competes for best, or decides a new attempt: PPO updated it
             # once more after the last check.
-            last_success = self._spec_check()
+            last_success = self._logged(self._spec_check())
         self._count_time()
         env.close()
         return last_success
@@ -159,7 +160,7 @@ class StageRun:
         nothing left to learn."""
         spec = self.stage.stop.spec
         if spec is not None and spec.keep_best and self.record.best_score is None:
-            success = self._spec_check()
+            success = self._logged(self._spec_check())
             if self.record.timesteps >= self.stage.stop.min_timesteps and success >= spec.success_rate:
                 self.record.stop_reason = "spec_reached"
         return self.record.stop_reason is None
@@ -181,8 +182,9 @@ class StageRun:
         success = None
         if stop.spec is not None and record.timesteps - record.last_eval_at >= stop.spec.every:
             record.last_eval_at = record.timesteps
-            success, result = self._spec_check(log=False)
-            metrics |= result
+            result = self._spec_check()
+            success = result["eval/success_rate"]
+            metrics |= result  # logged with this rollout's metrics
         if record.timesteps >= stop.min_timesteps and record.stop_reason is None:
             if stop.plateau is not None and plateau_reached(record.ecr_history, stop.plateau.window, stop.plateau.tolerance):
                 record.stop_reason = "ecr_plateau"
@@ -194,21 +196,21 @@ class StageRun:
             self._save(CHECKPOINT)
         return record.stop_reason is None
 
-    def _spec_check(self, log: bool = True) -> Any:
+    def _spec_check(self) -> dict[str, float]:
         """Score the current policy on the stage's spec check; with keep-best, a new best is
-        saved as ``best.zip``. Logs the result (or, with ``log=False``, returns it too, for the
-        caller to log with its own metrics). Returns the success rate."""
+        saved as ``best.zip``."""
         policy = policy_from_state_dict(self.model.policy.state_dict(), self.plan.policy_header(self.stage))
         result = spec_success_rate(self.plan, self.stage, policy)
-        success = result["eval/success_rate"]
-        score = (success, -result["eval/pos_error_m_median"])
+        score = (result["eval/success_rate"], -result["eval/pos_error_m_median"])
         if self._keep_best and (self.record.best_score is None or score > self.record.best_score):
             self.record.best_score, self.record.best_at = score, self.record.timesteps
             self._save(BEST)
-        if not log:
-            return success, result
+        return result
+
+    def _logged(self, result: dict[str, float]) -> float:
+        """Log a spec check on its own; its success rate."""
         self.log_metrics(result, self.model.num_timesteps)
-        return success
+        return result["eval/success_rate"]
 
     def _start_over(self, last_success: float | None) -> bool:
         """After an attempt that reached the cap: begin the next one if the spec check failed
@@ -253,9 +255,3 @@ class StageRun:
         record, stop = self.record, self.stage.stop
         attempt = f" (attempt {record.attempt}/{stop.attempts})" if record.attempt > 1 else ""
         return f"stage {self.stage.name}{attempt}", stop.max_timesteps, self._attempt_timesteps
-
-
-def _read_policy_tensors(path: Path) -> dict[str, Any]:
-    from quadcurr.controllers.checkpoint import POLICY_TENSORS, read_tensors
-
-    return read_tensors(path, POLICY_TENSORS)
