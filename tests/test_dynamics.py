@@ -243,3 +243,10 @@ def test_the_integral_holds_outside_its_zone() -> None:
     states[0, 0], states[1, 0] = 0.05, 0.5  # 5 cm (inside) and 50 cm (outside) off in x
     obs = memory.observe(states, np.tile([0.0, 0.0, 1.0, 0.0], (2, 1)))
     np.testing.assert_allclose(obs[:, 12], [0.025, 0.0], atol=1e-7)
+
+
+def test_trainings_final_evaluation_under_mismatch_draws_its_held_out_ranges(composer) -> None:
+    plan = load_plan(composer("train", ["scenario@evaluation.scenario=mismatch"]))
+    assert plan.evaluation is not None and plan.evaluation.dynamics is not None
+    assert plan.evaluation.dynamics.name == "crazyflie"
+    assert load_plan(composer("train")).evaluation.dynamics is None  # robust: the model

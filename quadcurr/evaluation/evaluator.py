@@ -29,7 +29,7 @@ from quadcurr.evaluation import plots
 from quadcurr.evaluation.flights import fly_plan
 from quadcurr.evaluation.mismatch import mismatch_figure, perturbation_bins, perturbation_columns
 from quadcurr.evaluation.rollout import Flights, draw_mismatch
-from quadcurr.evaluation.scenarios import MismatchScenario, Scenario, load_scenario
+from quadcurr.evaluation.scenarios import Scenario, load_scenario, mismatch_dynamics
 from quadcurr.evaluation.scoring import score_segments, summarize, summarize_groups
 from quadcurr.runfiles import SUMMARY_FILE
 from quadcurr.sim.base import SimSettings
@@ -127,24 +127,6 @@ def load_request(cfg: DictConfig) -> EvaluationRequest:
         build(TrackingSettings, cfg.get("mlflow"), "mlflow"),
         dynamics,
     )
-
-
-def mismatch_dynamics(scenario: Scenario, dynamics: DynamicsRanges) -> DynamicsRanges | None:
-    """What the flights draw: ``scenario=mismatch``'s held-out ranges, else ``dynamics``
-    (nominal: None). A latency as long as a flight is refused."""
-    if isinstance(scenario, MismatchScenario):
-        if not dynamics.is_nominal:
-            raise ConfigError(
-                "dynamics", "scenario=mismatch draws every trial from its own held_out ranges; leave dynamics nominal"
-            )
-        assert scenario.held_out is not None
-        dynamics, key = scenario.held_out, "scenario.held_out"
-    else:
-        key = "dynamics"
-    if dynamics.is_nominal:
-        return None
-    dynamics.check_latency(scenario.duration_s, key)
-    return dynamics
 
 
 def check_positive(value: Any, key: str) -> int:

@@ -245,3 +245,21 @@ def load_scenario(values: Any, key: str, trials: int | None = None) -> Scenario:
     if trials is not None:
         plain["trials"] = trials
     return build(SCENARIOS[name], plain, key)
+
+
+def mismatch_dynamics(scenario: Scenario, dynamics: DynamicsRanges | None) -> DynamicsRanges | None:
+    """What the flights draw: ``scenario=mismatch``'s held-out ranges, else ``dynamics``
+    (nominal or None: the model). A latency as long as a flight is refused."""
+    if isinstance(scenario, MismatchScenario):
+        if dynamics is not None and not dynamics.is_nominal:
+            raise ConfigError(
+                "dynamics", "scenario=mismatch draws every trial from its own held_out ranges; leave dynamics nominal"
+            )
+        assert scenario.held_out is not None
+        dynamics, key = scenario.held_out, "scenario.held_out"
+    else:
+        key = "dynamics"
+    if dynamics is None or dynamics.is_nominal:
+        return None
+    dynamics.check_latency(scenario.duration_s, key)
+    return dynamics

@@ -21,7 +21,7 @@ from quadcurr.controllers.checkpoint import OPTIMIZER_TENSORS, POLICY_TENSORS, r
 from quadcurr.controllers.learned import PolicyHeader
 from quadcurr.controllers.loading import header_for
 from quadcurr.errors import ConfigError, PolicyLoadError
-from quadcurr.evaluation.scenarios import Scenario, load_scenario
+from quadcurr.evaluation.scenarios import Scenario, load_scenario, mismatch_dynamics
 from quadcurr.sim.base import SimSettings
 from quadcurr.task.domains import InitDomain
 from quadcurr.task.dynamics import DynamicsRanges, load_dynamics
@@ -90,6 +90,7 @@ class FinalEvaluation:
     scenario: Scenario
     sim: SimSettings  # the backend it flies on
     workers: int
+    dynamics: DynamicsRanges | None  # scenario=mismatch's held-out ranges; else the model
 
 
 @dataclass(frozen=True)
@@ -217,7 +218,7 @@ def _final_evaluation(cfg: Any, sim: SimSettings) -> FinalEvaluation | None:
         return None
     scenario = load_scenario(settings.scenario, "evaluation.scenario")
     eval_sim = build(SimSettings, {**dataclasses.asdict(sim), "backend": settings.backend}, "evaluation")
-    return FinalEvaluation(scenario, eval_sim, settings.workers)
+    return FinalEvaluation(scenario, eval_sim, settings.workers, mismatch_dynamics(scenario, None))
 
 
 def _seed(value: Any) -> int:

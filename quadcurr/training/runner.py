@@ -161,6 +161,7 @@ class CurriculumRunner:
             final.workers,
             self.plan.run.progress,
             self.plan.run.tracking,
+            final.dynamics,
         )
         metrics, files = write_evaluation(request, self.run_dir / EVALUATION_DIR)
         name = final.scenario.name

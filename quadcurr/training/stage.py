@@ -128,13 +128,11 @@ class StageRun:
         # A distinct, reproducible stream per stage and attempt.
         seed = self.plan.run.seed * 1000 + self.index + 100 * (record.attempt - 1)
         env = QuadVecEnv(stage.ppo.n_envs, self.plan.vehicle, self.plan.sim, stage.task, stage.domain, seed, stage.dynamics)
-        if (self.stage_dir / CHECKPOINT).exists():
+        if (self.stage_dir / CHECKPOINT).exists():  # resuming this attempt
             self.model = load_ppo(self.stage_dir / CHECKPOINT, env, stage.ppo, seed)
-        elif self.first_policy is None:
-            self.model = new_ppo(env, stage.ppo, seed)
         else:
-            self.model = load_ppo(self.first_policy, env, stage.ppo, seed)
-        if not (self.stage_dir / CHECKPOINT).exists():
+            first = self.first_policy
+            self.model = new_ppo(env, stage.ppo, seed) if first is None else load_ppo(first, env, stage.ppo, seed)
             self.model.num_timesteps = record.end_timesteps
         monitor = RolloutMonitor(self._at_start, self.after_rollout, env.task.max_steps, self._progress_bar_label())
         remaining = stage.stop.max_timesteps - self._attempt_timesteps
