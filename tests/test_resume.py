@@ -15,6 +15,12 @@ from mlflow.tracking import MlflowClient
 STAGE_CAP = 24576
 
 
+def _default_sigint() -> None:
+    """A terminal's Ctrl-C, even when the tests run as a background job (which inherits an
+    ignored SIGINT, so Python would never raise KeyboardInterrupt)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def quadcurr(*args: str, cwd: Path) -> subprocess.Popen:
     return subprocess.Popen(
         [sys.executable, "-m", "quadcurr.cli", *args],
@@ -22,6 +28,7 @@ def quadcurr(*args: str, cwd: Path) -> subprocess.Popen:
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
         text=True,
+        preexec_fn=_default_sigint,
     )
 
 
