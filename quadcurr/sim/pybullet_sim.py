@@ -116,14 +116,15 @@ class PyBulletSimulator:
             for f in _FIELDS:
                 merged[f][idx] = getattr(perturbation, f)
             self._perturbation = Perturbation(**merged)
-        p, v = self._perturbation, self.vehicle
-        self._kf = v.kf * p.thrust_scale
-        self._km_scale = p.torque_scale
-        self._alpha_up, self._alpha_down = p.motor_alphas(1.0 / self.settings.physics_hz)
+        mismatch, v = self._perturbation, self.vehicle  # (``p`` is pybullet here)
+        self._kf = v.kf * mismatch.thrust_scale
+        self._km_scale = mismatch.torque_scale
+        self._alpha_up, self._alpha_down = mismatch.motor_alphas(1.0 / self.settings.physics_hz)
         for i in idx:
-            inertia = (np.asarray(v.inertia) * p.inertia_scale[i]).tolist()
-            self._clients[i].changeDynamics(self._bodies[i], -1, mass=v.mass * p.mass_scale[i], localInertiaDiagonal=inertia)
-            self._line[i] = np.full((int(p.latency_steps[i]), 4), v.hover_rpm)
+            inertia = (np.asarray(v.inertia) * mismatch.inertia_scale[i]).tolist()
+            mass = v.mass * mismatch.mass_scale[i]
+            self._clients[i].changeDynamics(self._bodies[i], -1, mass=mass, localInertiaDiagonal=inertia)
+            self._line[i] = np.full((int(mismatch.latency_steps[i]), 4), v.hover_rpm)
             self._head[i] = 0
 
     def reset(self, states: np.ndarray, indices: np.ndarray | None = None) -> None:
@@ -147,7 +148,7 @@ class PyBulletSimulator:
     def step(self, rpm: np.ndarray) -> None:
         rpm = np.asarray(rpm, dtype=np.float64).reshape(self.n, 4)
         spin, force = self.vehicle.motor_spin, self._perturbation.external_force_N
-        pushed = np.any(force != 0.0, axis=1)
+        forced = np.any(force != 0.0, axis=1)
         for _ in range(self.settings.substeps):
             speed = self._motor_speeds_after(rpm)
             thrust = self._kf * speed**2
@@ -156,7 +157,7 @@ class PyBulletSimulator:
                 for position, f in zip(self._motor_positions, thrust[i]):
                     client.applyExternalForce(body, -1, [0.0, 0.0, f], position, p.LINK_FRAME)
                 client.applyExternalTorque(body, -1, [0.0, 0.0, yaw_torque[i]], p.LINK_FRAME)
-                if pushed[i]:
+                if forced[i]:
                     centre, _ = client.getBasePositionAndOrientation(body)
                     client.applyExternalForce(body, -1, force[i].tolist(), centre, p.WORLD_FRAME)
                 client.stepSimulation()
