@@ -66,25 +66,22 @@ def new_ppo(env: VecEnv, s: PPOSettings, seed: int) -> PPO:
     return _bootstrap_in_env(model)
 
 
-def check_network(path: Path, s: PPOSettings) -> None:
-    """Refuse the checkpoint at ``path`` unless its networks are the ones ``s`` builds; the
-    error names every setting that differs."""
-    differ = s.network_differences(read_metadata(path).network)
-    if differ:
-        raise CheckpointMismatch(f"{path} was trained with other networks than these ppo settings ({'; '.join(differ)})")
-
-
 def load_ppo(path: Path, env: VecEnv, s: PPOSettings, seed: int) -> PPO:
     """The learner saved at ``path`` — weights, optimizer state, step count — rebuilt from
-    this stage's settings ``s`` on a new env; nothing stored in the file is executed."""
-    check_network(path, s)
+    this stage's settings ``s`` on a new env; nothing stored in the file is executed. A
+    checkpoint whose networks are not the ones ``s`` builds is refused, naming each setting
+    that differs."""
+    metadata = read_metadata(path)
+    differ = s.network_differences(metadata.network)
+    if differ:
+        raise CheckpointMismatch(f"{path} was trained with other networks than these ppo settings ({'; '.join(differ)})")
     model = new_ppo(env, s, seed)
     try:
         model.policy.load_state_dict(read_tensors(path, POLICY_TENSORS))
         model.policy.optimizer.load_state_dict(read_tensors(path, OPTIMIZER_TENSORS))
     except (RuntimeError, ValueError, KeyError) as exc:
         raise CheckpointMismatch(f"{path} does not fit this stage's networks ({str(exc).splitlines()[0]})") from None
-    model.num_timesteps = read_metadata(path).num_timesteps
+    model.num_timesteps = metadata.num_timesteps
     model.set_random_seed(seed)  # the stream a fresh learner of this seed would start from
     return model
 
