@@ -30,7 +30,7 @@ class Mismatch:
         """(N, samples, 12) noise to add to the states, or None without noise."""
         if self.noise.is_zero:
             return None
-        return np.stack([np.random.default_rng(int(s)).standard_normal((samples, 12)) * self.noise.std for s in self.noise_seeds])
+        return np.stack([self.noise.draw(np.random.default_rng(int(s)), (samples, 12)) for s in self.noise_seeds])
 
 
 @dataclass

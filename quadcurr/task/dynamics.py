@@ -57,11 +57,15 @@ class ObservationNoise:
     def is_zero(self) -> bool:
         return not np.any(self.std)
 
+    def draw(self, rng: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
+        """Noise for states of ``shape`` (..., 12)."""
+        return rng.standard_normal(shape) * self.std
+
     def apply(self, states: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """``states`` as a controller sees them; unchanged (and no draw) without noise."""
         if self.is_zero:
             return states
-        return states + rng.standard_normal(states.shape) * self.std
+        return states + self.draw(rng, states.shape)
 
 
 @dataclass(frozen=True)
