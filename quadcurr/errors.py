@@ -15,3 +15,7 @@ class ControllerInputError(ValueError):
 
 class PolicyLoadError(ValueError):
     """A policy file or run directory is missing, incomplete or corrupt."""
+
+
+class ExportError(RuntimeError):
+    """An exported controller cannot be written, compiled or does not match its policy."""

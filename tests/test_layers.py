@@ -28,6 +28,7 @@ LAYERS: list[tuple[str, list[str]]] = [
     ("task", ["quadcurr.task", "quadcurr.config"]),
     ("envs", ["quadcurr.envs"]),
     ("controllers", ["quadcurr.controllers"]),
+    ("export", ["quadcurr.export"]),
     ("evaluation", ["quadcurr.evaluation"]),
     ("reports", ["quadcurr.reports"]),
     ("training", ["quadcurr.training", "quadcurr.bench"]),

@@ -6,7 +6,7 @@ import sys
 from collections.abc import Callable
 from typing import Any
 
-from quadcurr.errors import ConfigError, ControllerInputError, PolicyLoadError
+from quadcurr.errors import ConfigError, ControllerInputError, ExportError, PolicyLoadError
 
 CONFIG_PATH = "pkg://quadcurr.conf"
 
@@ -15,6 +15,6 @@ def run_reporting_errors(command: Callable[[Any], Any], cfg: Any) -> Any:
     """Run ``command(cfg)``; a bad config or policy becomes one line on stderr, exit status 2."""
     try:
         return command(cfg)
-    except (ConfigError, PolicyLoadError, ControllerInputError) as exc:
+    except (ConfigError, PolicyLoadError, ControllerInputError, ExportError) as exc:
         print(f"quadcurr: {exc}", file=sys.stderr)
         raise SystemExit(2) from None

@@ -1,4 +1,4 @@
-"""``quadcurr evaluate [policy=...] [scenario=robust|inspection|disturbance] [controller=ppo|pid]``."""
+"""``quadcurr evaluate [policy=...] [scenario=robust|inspection|disturbance|mismatch] [controller=ppo|pid|exported]``."""
 
 from __future__ import annotations
 

@@ -31,6 +31,7 @@ from quadcurr.evaluation.mismatch import mismatch_figure, perturbation_bins, per
 from quadcurr.evaluation.rollout import Flights, draw_mismatch
 from quadcurr.evaluation.scenarios import Scenario, load_scenario, mismatch_dynamics
 from quadcurr.evaluation.scoring import score_segments, summarize, summarize_groups
+from quadcurr.export.compiled import load_exported
 from quadcurr.runfiles import SUMMARY_FILE
 from quadcurr.sim.base import SimSettings
 from quadcurr.task.dynamics import DynamicsRanges, load_dynamics
@@ -108,8 +109,14 @@ def load_request(cfg: DictConfig) -> EvaluationRequest:
         if policy is not None:
             raise ConfigError("policy", "controller=pid flies no policy; drop policy= or use controller=ppo")
         controller = PIDController(vehicle, build(PIDGains, controller_cfg, "controller"), sim.dt)
+    elif kind == "exported":
+        if controller_cfg:
+            raise ConfigError(f"controller.{next(iter(controller_cfg))}", "the exported controller takes no settings")
+        if policy is None:
+            raise ConfigError("policy", "controller=exported flies an export directory: policy=DIR from quadcurr export format=c")
+        controller = load_exported(policy)
     else:
-        raise ConfigError("controller", f"unknown controller {kind!r}; choose ppo or pid")
+        raise ConfigError("controller", f"unknown controller {kind!r}; choose ppo, pid or exported")
     workers = check_positive(cfg.get("workers", 1), "workers")
     seed = cfg.get("seed", 0)
     if not isinstance(seed, int):

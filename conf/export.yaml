@@ -1,0 +1,19 @@
+# quadcurr export: the whole controller (observation, memory, actor, action → RPM) as ONNX or C.
+defaults:
+  - vehicle: cf2x           # the model the policy was trained on (its thrust map goes into the export)
+  - sim: default            # its control rate, for a policy whose header does not state one
+  - _self_
+  - override hydra/job_logging: disabled
+  - override hydra/hydra_logging: disabled
+
+policy: null                # policy.npz, a stage checkpoint .zip or a train run dir; null: the shipped one
+format: c                   # c (quadcurr_policy.h/.c for the firmware) | onnx
+out: runs/export/${now:%Y-%m-%d_%H-%M-%S}_${format}
+overwrite: false            # replace an earlier export at `out`
+verify: true                # fly 10 000 random inputs through the export and the policy; stop on a mismatch
+seed: 0                     # of those inputs
+
+hydra:
+  output_subdir: null
+  run:
+    dir: .

@@ -1,0 +1,48 @@
+"""``quadcurr export [policy=...] format=c|onnx [out=DIR] [overwrite=true]``."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import hydra
+from omegaconf import DictConfig
+
+from quadcurr.commands.common import CONFIG_PATH, run_reporting_errors
+
+EXPORT_KEYS = {"vehicle", "sim", "policy", "format", "out", "overwrite", "verify", "seed"}
+
+
+def _export(cfg: DictConfig) -> dict:
+    from quadcurr.configtools import build, reject_unknown
+    from quadcurr.controllers.loading import load_policy
+    from quadcurr.errors import ConfigError
+    from quadcurr.export.writer import export_policy
+    from quadcurr.sim.base import SimSettings
+    from quadcurr.vehicle import Vehicle
+
+    reject_unknown(cfg, EXPORT_KEYS, "")
+    for key in ("overwrite", "verify"):
+        if not isinstance(cfg[key], bool):
+            raise ConfigError(key, f"must be true or false, got {cfg[key]!r}")
+    if not isinstance(cfg.seed, int):
+        raise ConfigError("seed", f"must be an integer, got {cfg.seed!r}")
+    vehicle = build(Vehicle, cfg.vehicle, "vehicle")
+    sim = build(SimSettings, cfg.sim, "sim")
+    policy = load_policy(cfg.policy)
+    out = Path(str(cfg.out))
+    manifest = export_policy(
+        policy, str(cfg.policy or "shipped"), vehicle, sim.control_hz, cfg.format, out, cfg.overwrite, cfg.verify, cfg.seed
+    )
+    contract = manifest["contract"]
+    print(json.dumps({k: manifest[k] for k in ("format", "files", "parity") if k in manifest}, indent=2))
+    print(
+        f"exported to {out}: {contract['weight_bytes_float32']} bytes of float32 weights, "
+        f"{contract['multiply_adds']} multiply-adds per step at {contract['control_hz']:g} Hz"
+    )
+    return manifest
+
+
+@hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="export")
+def main(cfg: DictConfig) -> None:
+    run_reporting_errors(_export, cfg)

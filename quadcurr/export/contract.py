@@ -1,0 +1,94 @@
+"""What an exported controller promises, whatever its format: inputs, outputs, units, rates,
+motor order and memory layout. The ONNX metadata, the C header and ``export.json`` all state
+these same facts, taken from here."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from quadcurr.controllers.learned import LearnedPolicy
+from quadcurr.errors import PolicyLoadError
+from quadcurr.vehicle import Vehicle
+
+STATE_LAYOUT = (
+    "x y z (m, world, z up), roll pitch yaw (rad, R = Rz(yaw) Ry(pitch) Rx(roll)), "
+    "vx vy vz (m/s, world), wx wy wz (rad/s, angular velocity in the world frame)"
+)
+TARGET_LAYOUT = "x y z (m, world), yaw (rad)"
+MOTOR_ORDER = "0 front-right (M1), 1 back-right (M2), 2 back-left (M3), 3 front-left (M4); x forward, y left"
+MEMORY_PARTS = {"integral": "integral of x y z (world) and yaw error", "previous_action": "previous action (4)"}
+
+
+@dataclass(frozen=True)
+class ExportContract:
+    """The facts about one policy's exported controller."""
+
+    control_hz: float
+    hover_rpm: float
+    max_rpm: float
+    rpm_min: float  # the lowest RPM the action range can command
+    rpm_max: float
+    kf: float  # N/RPM², thrust per motor = kf·rpm² (the model the policy was trained on)
+    memory: tuple[str, ...]  # the memory parts, in order, 4 floats each
+    weight_count: int
+    multiply_adds: int
+
+    @property
+    def memory_width(self) -> int:
+        return 4 * len(self.memory)
+
+    def metadata(self) -> dict[str, str]:
+        """ASCII key/values for the ONNX model's metadata and the C header's comment."""
+        memory = ", ".join(MEMORY_PARTS[m] for m in self.memory) or "none"
+        return {
+            "state": STATE_LAYOUT,
+            "target": TARGET_LAYOUT,
+            "rpm": f"motor speeds in RPM, {self.rpm_min:.1f} to {self.rpm_max:.1f} (hover {self.hover_rpm:.1f})",
+            "motor_order": MOTOR_ORDER,
+            "control_hz": f"{self.control_hz:g}",
+            "thrust_map": f"thrust per motor = {self.kf:.6g} N/RPM^2 * rpm^2",
+            "memory": f"{self.memory_width} floats: {memory}; all zeros at the start of every flight (reset)",
+        }
+
+    def as_json(self) -> dict[str, Any]:
+        return asdict(self) | {"memory_width": self.memory_width, "weight_bytes_float32": 4 * self.weight_count}
+
+
+def contract_for(policy: LearnedPolicy, vehicle: Vehicle, control_hz: float) -> ExportContract:
+    """The contract of ``policy``; a policy whose header names another rate than ``control_hz``
+    is refused (it integrates over its own period)."""
+    header = policy.header
+    if header.observation.kind == "paper":
+        raise PolicyLoadError(
+            "a policy observing the paper's raw state flies only to its training target; export needs kind relative or heading"
+        )
+    if header.control_dt is not None and not np.isclose(1.0 / header.control_dt, control_hz):
+        raise PolicyLoadError(f"the policy runs at {1.0 / header.control_dt:g} Hz, the export was asked for {control_hz:g} Hz")
+    if not np.isclose(vehicle.hover_rpm, header.hover_rpm, rtol=1e-9):
+        raise PolicyLoadError(
+            f"the policy was trained on a vehicle hovering at {header.hover_rpm:.1f} RPM, vehicle {vehicle.name} hovers at {vehicle.hover_rpm:.1f}"
+        )
+    scale = header.action.scale
+    low, high = (float(np.clip(header.hover_rpm * (1.0 + scale * a), 0.0, header.max_rpm)) for a in (-1.0, 1.0))
+    memory = tuple(
+        name
+        for name, used in (
+            ("integral", header.observation.integral_gain > 0),
+            ("previous_action", header.observation.previous_action),
+        )
+        if used
+    )
+    return ExportContract(
+        control_hz=float(control_hz),
+        hover_rpm=header.hover_rpm,
+        max_rpm=header.max_rpm,
+        rpm_min=low,
+        rpm_max=high,
+        kf=vehicle.kf,
+        memory=memory,
+        weight_count=sum(w.size + b.size for w, b in zip(policy.weights, policy.biases)),
+        multiply_adds=sum(w.size for w in policy.weights),
+    )

@@ -1,0 +1,50 @@
+"""Is the export the same controller? Random flights of states and targets through both.
+
+The inputs cover what a flight can show a controller and its edges: position errors from
+millimetres (inside the integral zone) to metres (saturated), yaws beyond ±π and targets
+across the ±π seam (wrap-around), attitudes and rates up to what a tumbling drone has, and
+actions driven into their limits. Memory is exercised by flying every drone several steps.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from quadcurr.controllers.learned import LearnedPolicy
+
+Step = Callable[[np.ndarray, np.ndarray], np.ndarray]  # (N, 12) states, (N, 4) targets → (N, 4) RPMs
+
+
+def random_inputs(rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(n, 12) states and (n, 4) targets; a third each near, mid-range and far from the target."""
+    targets = np.column_stack([rng.uniform(-2, 2, (n, 3)), rng.uniform(-np.pi, np.pi, n)])
+    distance = rng.choice([0.005, 0.1, 3.0], size=(n, 1))
+    states = np.column_stack(
+        [
+            targets[:, :3] + distance * rng.uniform(-1, 1, (n, 3)),
+            rng.uniform(-1.2, 1.2, (n, 2)),
+            targets[:, 3] + rng.uniform(-2 * np.pi, 2 * np.pi, n),  # yaw errors past ±π
+            rng.uniform(-3, 3, (n, 3)),
+            rng.uniform(-10, 10, (n, 3)),
+        ]
+    )
+    return states, targets
+
+
+def max_relative_error(
+    policy: LearnedPolicy, exported: Step, reset: Callable[[int], None], n: int, steps: int, seed: int
+) -> float:
+    """The largest |RPM_export − RPM_policy| / RPM_policy over ``n`` drones flown ``steps``
+    random steps each, both reset first (float64 NumPy policy as the reference)."""
+    rng = np.random.default_rng(seed)
+    policy.reset(n)
+    reset(n)
+    worst = 0.0
+    for _ in range(steps):
+        states, targets = random_inputs(rng, n)
+        expected = policy(states, targets)
+        got = exported(states, targets)
+        worst = max(worst, float(np.max(np.abs(got - expected) / np.maximum(np.abs(expected), 1.0))))
+    return worst

@@ -1,0 +1,241 @@
+"""``quadcurr export``: the ONNX model and the compiled C are the controller ``load_policy``
+returns, on 10 000 random inputs and in closed-loop flights; bad input is one clear line."""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import onnx
+import pandas as pd
+import pytest
+
+from quadcurr.controllers.learned import LearnedPolicy
+from quadcurr.controllers.loading import load_policy
+from quadcurr.errors import ConfigError, ExportError, PolicyLoadError
+from quadcurr.export import writer
+from quadcurr.export.c_source import HEADER_NAME, SOURCE_NAME, render_c
+from quadcurr.export.compiled import CFLAGS, CompiledPolicy, c_compiler, compile_library, load_exported
+from quadcurr.export.contract import contract_for
+from quadcurr.export.onnx_model import OnnxController, build_onnx
+from quadcurr.export.parity import max_relative_error, random_inputs
+from quadcurr.export.writer import ONNX_NAME, export_policy
+from quadcurr.task.observation import ObservationSettings
+
+ALLOWED_LIBM = {"sinf", "cosf", "sincosf", "tanhf", "atan2f", "sqrtf"}  # gcc fuses sinf + cosf into sincosf
+
+
+def synthetic_policy(
+    kind: str, memory: bool, activation: str = "tanh", bounded_mean: bool = True, seed: int = 0
+) -> LearnedPolicy:
+    """Random weights behind the shipped header, changed to exercise every branch the export
+    has: both observation kinds, integral (with a limit small enough to saturate) and previous
+    action, both activations, bounded or clipped means. Weights are large enough that actions
+    reach their limits."""
+    shipped = load_policy()
+    observation = ObservationSettings(
+        kind=kind,
+        clip_position=0.3,
+        position_scale=2.0,
+        integral_gain=2.0 if memory else 0.0,
+        integral_limit=0.01,
+        integral_zone=0.2,
+        previous_action=memory,
+    )
+    header = dataclasses.replace(
+        shipped.header, observation=observation, activation=activation, bounded_mean=bounded_mean, control_dt=1 / 30
+    )
+    rng = np.random.default_rng(seed)
+    sizes = [observation.dim, 32, 32, 4]
+    weights = [rng.normal(0, 1.5 / np.sqrt(a), (b, a)) for a, b in itertools.pairwise(sizes)]
+    biases = [rng.normal(0, 0.3, b) for b in sizes[1:]]
+    return LearnedPolicy(weights, biases, header)
+
+
+POLICIES = {
+    "shipped": load_policy,
+    "heading+memory": lambda: synthetic_policy("heading", memory=True),
+    "relative+memory, relu, clipped mean": lambda: synthetic_policy("relative", True, "relu", bounded_mean=False),
+    "relative, no memory": lambda: synthetic_policy("relative", memory=False, seed=1),
+}
+
+
+@pytest.fixture(params=list(POLICIES))
+def policy(request: pytest.FixtureRequest) -> LearnedPolicy:
+    return POLICIES[request.param]()
+
+
+def compiled(policy: LearnedPolicy, vehicle, tmp_path: Path) -> CompiledPolicy:
+    export_dir = tmp_path / "c"
+    export_dir.mkdir()
+    for name, text in render_c(policy, contract_for(policy, vehicle, 30), "test").items():
+        (export_dir / name).write_text(text)
+    return CompiledPolicy(compile_library(export_dir, tmp_path))
+
+
+def test_onnx_matches_the_policy_on_10000_inputs(policy: LearnedPolicy, vehicle) -> None:
+    model = OnnxController(build_onnx(policy, contract_for(policy, vehicle, 30)))
+    assert max_relative_error(policy, model, model.reset, n=2000, steps=5, seed=3) < 1e-4
+
+
+def test_c_matches_the_policy_on_10000_inputs(policy: LearnedPolicy, vehicle, tmp_path: Path) -> None:
+    controller = compiled(policy, vehicle, tmp_path)
+    assert max_relative_error(policy, controller, controller.reset, n=2000, steps=5, seed=4) < 1e-3
+
+
+def test_the_inputs_reach_saturation_wraparound_and_the_integral_limit(vehicle) -> None:
+    """The parity inputs are worth something only if they hit the edges."""
+    policy = synthetic_policy("heading", memory=True)
+    states, targets = random_inputs(np.random.default_rng(0), 2000)
+    yaw_error = states[:, 5] - targets[:, 3]
+    assert (np.abs(yaw_error) > np.pi).mean() > 0.3  # past the seam
+    assert (np.linalg.norm(states[:, :3] - targets[:, :3], axis=1) > 0.3).mean() > 0.2  # position clip
+    policy.reset(2000)
+    for _ in range(5):
+        policy(states, targets)
+    assert np.isclose(np.abs(policy._memory.integral), 0.01).mean() > 0.05  # integral at its limit
+    unbounded = synthetic_policy("relative", True, "relu", bounded_mean=False)
+    contract = contract_for(unbounded, vehicle, 30)
+    rpm = unbounded(states, targets)
+    assert np.isclose(rpm, contract.rpm_min).mean() > 0.01 and np.isclose(rpm, contract.rpm_max).mean() > 0.01  # clipped at ±1
+
+
+def test_a_wrong_c_controller_is_caught_and_nothing_is_written(tmp_path: Path, vehicle, monkeypatch) -> None:
+    """The export's own parity check can fail: a heading rotation with the wrong sign."""
+
+    def wrong(*args):
+        files = render_c(*args)
+        files[SOURCE_NAME] = files[SOURCE_NAME].replace("out[1] = -s * v[0]", "out[1] = s * v[0]")
+        return files
+
+    monkeypatch.setattr(writer, "render_c", wrong)
+    with pytest.raises(ExportError, match="differs from the policy"):
+        export_policy(load_policy(), "shipped", vehicle, 30, "c", tmp_path / "out")
+    assert not (tmp_path / "out").exists()
+
+
+def test_c_memory_resets(vehicle, tmp_path: Path) -> None:
+    controller = compiled(synthetic_policy("heading", memory=True), vehicle, tmp_path)
+    states, targets = random_inputs(np.random.default_rng(1), 50)
+    controller.reset(50)
+    first = controller(states, targets)
+    assert not np.allclose(controller(states, targets), first)  # the memory changed the answer
+    controller.reset(50)
+    np.testing.assert_array_equal(controller(states, targets), first)
+
+
+def test_c_compiles_strict_c99_with_only_the_allowed_libm(tmp_path: Path, vehicle) -> None:
+    policy = synthetic_policy("heading", memory=True)
+    for name, text in render_c(policy, contract_for(policy, vehicle, 30), "test").items():
+        (tmp_path / name).write_text(text)
+        assert text.isascii()
+    obj = tmp_path / "policy.o"
+    subprocess.run([c_compiler(), *CFLAGS, "-c", str(tmp_path / SOURCE_NAME), "-o", str(obj)], check=True)
+    symbols = subprocess.run(["nm", "-u", str(obj)], capture_output=True, text=True, check=True).stdout.split()
+    undefined = {s for s in symbols if s != "U"}
+    assert undefined <= ALLOWED_LIBM, undefined - ALLOWED_LIBM
+    source = (tmp_path / SOURCE_NAME).read_text()
+    assert "malloc" not in source and "static const float W0[" in source
+
+
+def test_onnx_file_names_its_inputs_and_states_its_contract(tmp_path: Path, vehicle) -> None:
+    policy = synthetic_policy("heading", memory=True)
+    manifest = export_policy(policy, "synthetic", vehicle, 30, "onnx", tmp_path / "out")
+    model = onnx.load(tmp_path / "out" / ONNX_NAME)
+    assert [i.name for i in model.graph.input] == ["state", "target", "memory"]
+    assert [o.name for o in model.graph.output] == ["rpm", "memory_out"]
+    meta = {p.key: p.value for p in model.metadata_props}
+    assert meta["control_hz"] == "30" and "front-right" in meta["motor_order"] and "8 floats" in meta["memory"]
+    assert manifest["parity"]["inputs"] == 10_000 and manifest["parity"]["max_relative_rpm_error"] < 1e-4
+    multiply_adds = sum(w.size for w in policy.weights)  # 21·32 + 32·32 + 32·4 (heading 13 + integral 4 + previous action 4)
+    assert json.loads((tmp_path / "out" / "export.json").read_text())["contract"]["multiply_adds"] == multiply_adds == 1824
+
+
+def test_an_existing_export_is_replaced_only_when_asked(tmp_path: Path, vehicle) -> None:
+    policy, out = load_policy(), tmp_path / "out"
+    export_policy(policy, "shipped", vehicle, 30, "c", out, verify=False)
+    with pytest.raises(ConfigError, match="overwrite=true"):
+        export_policy(policy, "shipped", vehicle, 30, "onnx", out)
+    assert (out / HEADER_NAME).exists()
+    export_policy(policy, "shipped", vehicle, 30, "onnx", out, overwrite=True)
+    assert (out / ONNX_NAME).exists() and not (out / HEADER_NAME).exists()
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("keep")
+    with pytest.raises(ConfigError, match="not an earlier export"):
+        export_policy(policy, "shipped", vehicle, 30, "c", mine, overwrite=True)
+    assert (mine / "notes.txt").read_text() == "keep"
+
+
+def test_a_policy_at_another_rate_is_refused(vehicle) -> None:
+    with pytest.raises(PolicyLoadError, match="30 Hz"):
+        contract_for(synthetic_policy("heading", memory=True), vehicle, 50)
+
+
+def export_cli(tmp_path: Path, *overrides: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "quadcurr.cli", "export", *overrides], capture_output=True, text=True, timeout=300, cwd=tmp_path
+    )
+
+
+def test_bad_policy_files_are_one_line(tmp_path: Path) -> None:
+    (tmp_path / "corrupt.npz").write_bytes(b"not a zip")
+    shipped = load_policy()
+    wrong = tmp_path / "wrong.npz"
+    LearnedPolicy(shipped.weights, shipped.biases, shipped.header).save(wrong)
+    with np.load(wrong) as data:
+        arrays = dict(data)
+    arrays["w1"] = arrays["w1"][:, :10]  # the second layer no longer takes the first's 64 outputs
+    np.savez(wrong, **arrays)
+    for name, message in (("corrupt.npz", "not a quadcurr policy file"), ("wrong.npz", "layer shapes do not chain")):
+        result = export_cli(tmp_path, f"policy={name}", "out=x")
+        assert result.returncode == 2 and message in result.stderr
+        assert len(result.stderr.strip().splitlines()) == 1
+        assert not (tmp_path / "x").exists()
+    result = export_cli(tmp_path, "format=tflite", "out=x")
+    assert result.returncode == 2 and "invalid config 'format'" in result.stderr
+
+
+def test_cli_exports_the_shipped_policy_and_evaluate_flies_it_trial_by_trial(tmp_path: Path) -> None:
+    """The round trip: the compiled C in closed loop gives the NumPy policy's results."""
+    result = export_cli(tmp_path, "format=c", "out=exported")
+    assert result.returncode == 0, result.stderr
+    shipped = load_policy()
+    weight_bytes = 4 * sum(w.size + b.size for w, b in zip(shipped.weights, shipped.biases))
+    multiply_adds = sum(w.size for w in shipped.weights)
+    assert f"{weight_bytes} bytes of float32 weights, {multiply_adds} multiply-adds per step at 30 Hz" in result.stdout
+    results = {}
+    for name, overrides in {"ppo": [], "exported": ["controller=exported", "policy=exported"]}.items():
+        run = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "quadcurr.cli",
+                "evaluate",
+                "progress=false",
+                "mlflow.enabled=false",
+                "backend=vector",
+                "trials=12",
+                f"hydra.run.dir={name}",
+                *overrides,
+            ],
+            capture_output=True,
+            text=True,
+            timeout=300,
+            cwd=tmp_path,
+        )
+        assert run.returncode == 0, run.stderr
+        results[name] = pd.read_csv(tmp_path / name / "trials.csv")
+    ppo, exported = results["ppo"], results["exported"]
+    assert (ppo.success == exported.success).all()
+    assert (ppo.settling_time_s - exported.settling_time_s).abs().max() <= 1 / 30 + 1e-9
+
+
+def test_exported_controller_needs_an_export_directory(tmp_path: Path) -> None:
+    with pytest.raises(PolicyLoadError, match="no exported C controller"):
+        load_exported(tmp_path)
