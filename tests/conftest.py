@@ -1,14 +1,21 @@
-"""Shared fixtures: the default vehicle and settings, and a Hydra composer for ``conf/``."""
+"""Shared fixtures: the default vehicle and settings, a Hydra composer for ``conf/``, and
+synthetic policies that exercise every branch an exported controller has."""
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+import dataclasses
+import itertools
+from collections.abc import Callable, Iterator
 
+import numpy as np
 import pytest
 from hydra import compose, initialize_config_module
 from omegaconf import DictConfig
 
+from quadcurr.controllers.learned import LearnedPolicy
+from quadcurr.controllers.loading import load_policy
 from quadcurr.sim import SimSettings
+from quadcurr.task.observation import ObservationSettings
 from quadcurr.vehicle import Vehicle, load_vehicle
 
 
@@ -36,3 +43,36 @@ def composer() -> Iterator:
 
     with initialize_config_module(config_module="quadcurr.conf", version_base="1.3"):
         yield _compose
+
+
+def _synthetic_policy(
+    kind: str, memory: bool, activation: str = "tanh", bounded_mean: bool = True, seed: int = 0
+) -> LearnedPolicy:
+    """Random weights behind the shipped header, changed to exercise every branch the export
+    has: both observation kinds, integral (with a limit small enough to saturate) and previous
+    action, both activations, bounded or clipped means. Weights are large enough that actions
+    reach their limits."""
+    shipped = load_policy()
+    observation = ObservationSettings(
+        kind=kind,
+        clip_position=0.3,
+        position_scale=2.0,
+        integral_gain=2.0 if memory else 0.0,
+        integral_limit=0.01,
+        integral_zone=0.2,
+        previous_action=memory,
+    )
+    header = dataclasses.replace(
+        shipped.header, observation=observation, activation=activation, bounded_mean=bounded_mean, control_dt=1 / 30
+    )
+    rng = np.random.default_rng(seed)
+    sizes = [observation.dim, 32, 32, 4]
+    weights = [rng.normal(0, 1.5 / np.sqrt(a), (b, a)) for a, b in itertools.pairwise(sizes)]
+    biases = [rng.normal(0, 0.3, b) for b in sizes[1:]]
+    return LearnedPolicy(weights, biases, header)
+
+
+@pytest.fixture
+def synthetic_policy() -> Callable[..., LearnedPolicy]:
+    """``synthetic_policy(kind, memory, activation="tanh", bounded_mean=True, seed=0)``."""
+    return _synthetic_policy

@@ -3,8 +3,6 @@ returns, on 10 000 random inputs and in closed-loop flights; bad input is one cl
 
 from __future__ import annotations
 
-import dataclasses
-import itertools
 import json
 import subprocess
 import sys
@@ -25,49 +23,21 @@ from quadcurr.export.contract import contract_for
 from quadcurr.export.onnx_model import OnnxController, build_onnx
 from quadcurr.export.parity import max_relative_error, random_inputs
 from quadcurr.export.writer import ONNX_NAME, export_policy
-from quadcurr.task.observation import ObservationSettings
 
 ALLOWED_LIBM = {"sinf", "cosf", "sincosf", "tanhf", "atan2f", "sqrtf"}  # gcc fuses sinf + cosf into sincosf
 
 
-def synthetic_policy(
-    kind: str, memory: bool, activation: str = "tanh", bounded_mean: bool = True, seed: int = 0
-) -> LearnedPolicy:
-    """Random weights behind the shipped header, changed to exercise every branch the export
-    has: both observation kinds, integral (with a limit small enough to saturate) and previous
-    action, both activations, bounded or clipped means. Weights are large enough that actions
-    reach their limits."""
-    shipped = load_policy()
-    observation = ObservationSettings(
-        kind=kind,
-        clip_position=0.3,
-        position_scale=2.0,
-        integral_gain=2.0 if memory else 0.0,
-        integral_limit=0.01,
-        integral_zone=0.2,
-        previous_action=memory,
-    )
-    header = dataclasses.replace(
-        shipped.header, observation=observation, activation=activation, bounded_mean=bounded_mean, control_dt=1 / 30
-    )
-    rng = np.random.default_rng(seed)
-    sizes = [observation.dim, 32, 32, 4]
-    weights = [rng.normal(0, 1.5 / np.sqrt(a), (b, a)) for a, b in itertools.pairwise(sizes)]
-    biases = [rng.normal(0, 0.3, b) for b in sizes[1:]]
-    return LearnedPolicy(weights, biases, header)
-
-
 POLICIES = {
-    "shipped": load_policy,
-    "heading+memory": lambda: synthetic_policy("heading", memory=True),
-    "relative+memory, relu, clipped mean": lambda: synthetic_policy("relative", True, "relu", bounded_mean=False),
-    "relative, no memory": lambda: synthetic_policy("relative", memory=False, seed=1),
+    "shipped": lambda make: load_policy(),
+    "heading+memory": lambda make: make("heading", memory=True),
+    "relative+memory, relu, clipped mean": lambda make: make("relative", True, "relu", bounded_mean=False),
+    "relative, no memory": lambda make: make("relative", memory=False, seed=1),
 }
 
 
 @pytest.fixture(params=list(POLICIES))
-def policy(request: pytest.FixtureRequest) -> LearnedPolicy:
-    return POLICIES[request.param]()
+def policy(request: pytest.FixtureRequest, synthetic_policy) -> LearnedPolicy:
+    return POLICIES[request.param](synthetic_policy)
 
 
 def compiled(policy: LearnedPolicy, vehicle, tmp_path: Path) -> CompiledPolicy:
@@ -88,7 +58,7 @@ def test_c_matches_the_policy_on_10000_inputs(policy: LearnedPolicy, vehicle, tm
     assert max_relative_error(policy, controller, controller.reset, n=2000, steps=5, seed=4) < 1e-3
 
 
-def test_the_inputs_reach_saturation_wraparound_and_the_integral_limit(vehicle) -> None:
+def test_the_inputs_reach_saturation_wraparound_and_the_integral_limit(vehicle, synthetic_policy) -> None:
     """The parity inputs are worth something only if they hit the edges."""
     policy = synthetic_policy("heading", memory=True)
     states, targets = random_inputs(np.random.default_rng(0), 2000)
@@ -119,7 +89,7 @@ def test_a_wrong_c_controller_is_caught_and_nothing_is_written(tmp_path: Path, v
     assert not (tmp_path / "out").exists()
 
 
-def test_c_memory_resets(vehicle, tmp_path: Path) -> None:
+def test_c_memory_resets(vehicle, tmp_path: Path, synthetic_policy) -> None:
     controller = compiled(synthetic_policy("heading", memory=True), vehicle, tmp_path)
     states, targets = random_inputs(np.random.default_rng(1), 50)
     controller.reset(50)
@@ -129,7 +99,7 @@ def test_c_memory_resets(vehicle, tmp_path: Path) -> None:
     np.testing.assert_array_equal(controller(states, targets), first)
 
 
-def test_c_compiles_strict_c99_with_only_the_allowed_libm(tmp_path: Path, vehicle) -> None:
+def test_c_compiles_strict_c99_with_only_the_allowed_libm(tmp_path: Path, vehicle, synthetic_policy) -> None:
     policy = synthetic_policy("heading", memory=True)
     for name, text in render_c(policy, contract_for(policy, vehicle, 30), "test").items():
         (tmp_path / name).write_text(text)
@@ -143,7 +113,7 @@ def test_c_compiles_strict_c99_with_only_the_allowed_libm(tmp_path: Path, vehicl
     assert "malloc" not in source and "static const float W0[" in source
 
 
-def test_onnx_file_names_its_inputs_and_states_its_contract(tmp_path: Path, vehicle) -> None:
+def test_onnx_file_names_its_inputs_and_states_its_contract(tmp_path: Path, vehicle, synthetic_policy) -> None:
     policy = synthetic_policy("heading", memory=True)
     manifest = export_policy(policy, "synthetic", vehicle, 30, "onnx", tmp_path / "out")
     model = onnx.load(tmp_path / "out" / ONNX_NAME)
@@ -172,7 +142,7 @@ def test_an_existing_export_is_replaced_only_when_asked(tmp_path: Path, vehicle)
     assert (mine / "notes.txt").read_text() == "keep"
 
 
-def test_a_policy_at_another_rate_is_refused(vehicle) -> None:
+def test_a_policy_at_another_rate_is_refused(vehicle, synthetic_policy) -> None:
     with pytest.raises(PolicyLoadError, match="30 Hz"):
         contract_for(synthetic_policy("heading", memory=True), vehicle, 50)
 

@@ -18,6 +18,7 @@ from quadcurr.export.contract import ExportContract
 
 HEADER_NAME = "quadcurr_policy.h"
 SOURCE_NAME = "quadcurr_policy.c"
+KBUILD_NAME = "Kbuild"  # so the export drops into the Crazyflie firmware's build as a folder (deploy/crazyflie)
 
 _HEADER = """\
 /* quadcurr_policy.h - a learned Crazyflie controller exported by quadcurr {version}.
@@ -223,7 +224,7 @@ def render_c(policy: LearnedPolicy, contract: ExportContract, version: str) -> d
     header_text = _HEADER.format(
         version=version,
         facts=facts,
-        control_hz=_float(contract.control_hz),
+        control_hz=contract.control_hz,
         hover_rpm=_float(contract.hover_rpm),
         rpm_min=_float(contract.rpm_min),
         rpm_max=_float(contract.rpm_max),
@@ -252,4 +253,4 @@ def render_c(policy: LearnedPolicy, contract: ExportContract, version: str) -> d
         activation=activation,
         layers=_layer_calls((w.shape for w in policy.weights), activation_between=True),
     )
-    return {HEADER_NAME: header_text, SOURCE_NAME: source_text}
+    return {HEADER_NAME: header_text, SOURCE_NAME: source_text, KBUILD_NAME: "obj-y += quadcurr_policy.o\n"}

@@ -26,7 +26,7 @@ MEMORY_PARTS = {"integral": "integral of x y z (world) and yaw error", "previous
 class ExportContract:
     """The facts about one policy's exported controller."""
 
-    control_hz: float
+    control_hz: int
     hover_rpm: float
     max_rpm: float
     rpm_min: float  # the lowest RPM the action range can command
@@ -57,7 +57,7 @@ class ExportContract:
         return asdict(self) | {"memory_width": self.memory_width, "weight_bytes_float32": 4 * self.weight_count}
 
 
-def contract_for(policy: LearnedPolicy, vehicle: Vehicle, control_hz: float) -> ExportContract:
+def contract_for(policy: LearnedPolicy, vehicle: Vehicle, control_hz: int) -> ExportContract:
     """The contract of ``policy``; a policy whose header names another rate than ``control_hz``
     is refused (it integrates over its own period)."""
     header = policy.header
@@ -82,7 +82,7 @@ def contract_for(policy: LearnedPolicy, vehicle: Vehicle, control_hz: float) -> 
         if used
     )
     return ExportContract(
-        control_hz=float(control_hz),
+        control_hz=int(control_hz),
         hover_rpm=header.hover_rpm,
         max_rpm=header.max_rpm,
         rpm_min=low,

@@ -29,7 +29,7 @@ def export_policy(
     policy: LearnedPolicy,
     source: str,
     vehicle: Vehicle,
-    control_hz: float,
+    control_hz: int,
     fmt: Literal["onnx", "c"],
     out: Path,
     overwrite: bool = False,
