@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install train test test-slow lint format bench ship-policy clean
+.PHONY: install train test test-slow test-firmware lint format bench ship-policy clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -22,6 +22,12 @@ test: $(STAMP)
 # every test, the slow ones (real sweeps through launchers) included
 test-slow: $(STAMP)
 	$(BIN)/python -m pytest -q -m "slow or not slow"
+
+# the Crazyflie app against the firmware's own headers and power distribution (a checkout of
+# bitcraze/crazyflie-firmware): make test-firmware CRAZYFLIE_FIRMWARE=<path>
+test-firmware: $(STAMP)
+	@test -n "$(CRAZYFLIE_FIRMWARE)" || { echo "usage: make test-firmware CRAZYFLIE_FIRMWARE=<crazyflie-firmware checkout>"; exit 2; }
+	CRAZYFLIE_FIRMWARE=$(CRAZYFLIE_FIRMWARE) $(BIN)/python -m pytest -q tests/test_crazyflie_app.py
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import ctypes
 import math
+import os
+import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +16,7 @@ import pytest
 from quadcurr.controllers.loading import load_policy
 from quadcurr.evaluation.rollout import fly
 from quadcurr.export.c_source import render_c
-from quadcurr.export.compiled import compile_c
+from quadcurr.export.compiled import c_compiler, compile_c
 from quadcurr.export.contract import contract_for
 from quadcurr.sim import make_simulator
 from quadcurr.sim.base import SimSettings
@@ -148,3 +150,69 @@ def test_the_app_flies_like_the_policy(app, vehicle) -> None:
     assert np.max(np.abs(ours.states[0, :, :3] - reference.states[0, :, :3])) < 1e-3
     final = ours.states[0, -1]
     assert np.linalg.norm(final[:3] - target[0, :3]) < 0.025 and abs(wrap_angle(final[5] - target[0, 3])) < np.radians(2)
+
+
+FIRMWARE = os.environ.get("CRAZYFLIE_FIRMWARE")
+FIRMWARE_INCLUDES = [
+    "src/modules/interface",
+    "src/modules/interface/controller",
+    "src/hal/interface",
+    "src/utils/interface",
+    "src/utils/interface/lighthouse",
+    "src/platform/interface",
+    "src/config",
+    "src/drivers/interface",
+]
+
+
+@pytest.mark.skipif(not FIRMWARE, reason="set CRAZYFLIE_FIRMWARE to a crazyflie-firmware checkout")
+def test_the_app_drives_the_firmwares_own_power_distribution(vehicle, tmp_path: Path) -> None:
+    """The real headers and power_distribution_quadrotor.c: each motor's thrust command is the
+    policy's kf·rpm² (the firmware's FreeRTOS is the one stand-in left, with a minimal
+    autoconf.h for a Crazyflie 2.1+ with battery-compensated thrust)."""
+    base = Path(FIRMWARE)
+    (tmp_path / "autoconf.h").write_text(
+        "#define CONFIG_PLATFORM_CF2 1\n#define CONFIG_CRAZYFLIE_21_PLUS 1\n#define CONFIG_ENABLE_THRUST_BAT_COMPENSATED 1\n#define CONFIG_CONTROLLER_OOT 1\n"
+    )
+    policy = load_policy()
+    (tmp_path / "policy").mkdir()
+    for name, text in render_c(policy, contract_for(policy, vehicle, CONTROL_HZ), "test").items():
+        (tmp_path / "policy" / name).write_text(text)
+    includes = [f"-I{base / d}" for d in FIRMWARE_INCLUDES] + [
+        f"-I{tmp_path}",
+        f"-I{STUB / 'firmware_stub'}",
+        "-include",
+        "autoconf.h",
+    ]
+    firmware_object = tmp_path / "power_distribution.o"  # the firmware's code, with its own warnings
+    subprocess.run(
+        [
+            c_compiler(),
+            "-std=gnu11",
+            "-O2",
+            "-fPIC",
+            "-c",
+            *includes,
+            str(base / "src/modules/src/power_distribution_quadrotor.c"),
+            "-o",
+            str(firmware_object),
+        ],
+        check=True,
+    )
+    sources = [
+        APP / "quadcurr_controller.c",
+        APP / "quadcurr_convert.c",
+        tmp_path / "policy" / "quadcurr_policy.c",
+        STUB / "firmware_shim.c",
+    ]
+    library = tmp_path / "libfirmware.so"
+    compile_c([*sources, firmware_object], library, tmp_path, ("-shared", "-fPIC", "-std=gnu11", *includes))
+    lib = ctypes.CDLL(str(library))
+    floats = np.ctypeslib.ndpointer(np.float32, flags="C_CONTIGUOUS")
+    lib.firmware_step.argtypes = [floats, floats, floats, floats, floats, ctypes.c_uint32, np.ctypeslib.ndpointer(np.int32)]
+    state = np.array([0.3, -0.2, 1.1, 0.05, -0.04, 1.0, 0.2, 0.1, -0.1, 0.3, -0.2, 0.1])
+    thrust = np.zeros(4, np.int32)
+    lib.firmware_step(*firmware_view(state), np.array([0, 0, 1, 0], np.float32), 0, thrust)
+    policy.reset(1)
+    expected_force = vehicle.kf * policy(state, np.array([0.0, 0.0, 1.0, 0.0])) ** 2
+    np.testing.assert_allclose(thrust / 65535 * 0.12, expected_force, rtol=1e-3)

@@ -37,7 +37,8 @@ def compile_c(sources: list[Path], output: Path, include: Path, extra: tuple[str
     command = [c_compiler(), *CFLAGS, *extra, "-I", str(include), *map(str, sources), "-o", str(output), "-lm"]
     result = subprocess.run(command, capture_output=True, text=True, check=False)
     if result.returncode != 0:
-        first = (result.stderr.strip().splitlines() or ["(no output)"])[0]
+        lines = result.stderr.strip().splitlines() or ["(no output)"]
+        first = next((line for line in lines if "error" in line), lines[0])
         raise ExportError(f"compiling {sources[0].name} failed: {first}")
 
 

@@ -20,6 +20,10 @@
 #include "quadcurr_convert.h"
 #include "policy/quadcurr_policy.h"
 
+#ifndef CONFIG_ENABLE_THRUST_BAT_COMPENSATED
+#error "quadcurr's force map needs CONFIG_ENABLE_THRUST_BAT_COMPENSATED=y (see app-config)"
+#endif
+
 #define MAIN_LOOP_HZ 1000 /* RATE_MAIN_LOOP: the stabilizer step rate */
 #define DEG_TO_RAD_F 0.0174532925199f
 
