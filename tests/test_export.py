@@ -189,8 +189,7 @@ def test_cli_exports_the_shipped_policy_and_evaluate_flies_it_trial_by_trial(tmp
                 "evaluate",
                 "progress=false",
                 "mlflow.enabled=false",
-                "backend=vector",
-                "trials=12",
+                "trials=12",  # the robust protocol on PyBullet
                 f"hydra.run.dir={name}",
                 *overrides,
             ],
