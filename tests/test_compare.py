@@ -10,7 +10,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from quadcurr.reports.compare import mean_ci
+from quadcurr.reports.collect import Collected
+from quadcurr.reports.compare import mean_ci, median_ci, time_to_spec_markdown, time_to_spec_table
 
 
 def cli(*args: str) -> subprocess.CompletedProcess:
@@ -22,6 +23,28 @@ def test_mean_ci_is_the_student_t_interval() -> None:
     assert (mean, n) == (2.0, 3)
     assert half == pytest.approx(4.302653 * 1.0 / 3**0.5, rel=1e-6)  # t(0.975, 2) · s / √n
     assert mean_ci(pd.Series([5.0]))[0] == 5.0
+
+
+def test_median_ci_counts_a_seed_that_never_met_the_spec_as_late() -> None:
+    median, low, high = median_ci(pd.Series([3.0, 1.0, 2.0]))
+    assert median == 2.0 and 1.0 <= low <= median <= high <= 3.0
+    assert median_ci(pd.Series([3.0, 1.0, 2.0])) == (median, low, high)  # seeded
+    assert median_ci(pd.Series([1.0, 2.0, 3.0, None]))[0] == 2.5  # [1, 2, 3, ∞]
+    assert median_ci(pd.Series([1.0, None, None]))[0] == float("inf")  # most seeds never got there
+
+
+def test_time_to_spec_table_takes_medians_over_seeds() -> None:
+    runs = pd.DataFrame(
+        {
+            "curriculum": ["a", "a", "a", "b"],
+            "samples_to_spec": [3e6, 1e6, None, 2e6],
+            "wall_clock_to_spec_s": [180.0, 60.0, None, 120.0],
+        }
+    )
+    t = time_to_spec_table(Collected(pd.DataFrame(), runs, pd.DataFrame())).set_index("curriculum")
+    assert (t.loc["a", "seeds"], t.loc["a", "seeds_reaching_spec"]) == (3, 2)
+    assert t.loc["a", "samples_to_spec_median"] == 3e6 and t.loc["b", "wall_clock_to_spec_s_median"] == 120.0
+    assert "| a | 2 / 3 | 3.00 (1.00 – never) | 3.0 (1.0 – never) |" in time_to_spec_markdown(t.reset_index())
 
 
 def test_compare_tabulates_seeds_of_each_curriculum(tmp_path: Path) -> None:
@@ -44,6 +67,7 @@ def test_compare_tabulates_seeds_of_each_curriculum(tmp_path: Path) -> None:
     assert total["seeds"] == 2 and total["samples_mean"] == pytest.approx(4 * 4096, rel=0.5)
     assert 0.0 <= total["robust_success_rate_mean"] <= 1.0
     assert "| three_stage | total | 2 |" in (tmp_path / "cmp" / "table.md").read_text()
+    assert "| three_stage | 0 / 2 | never (never – never) |" in (tmp_path / "cmp" / "table.md").read_text()  # no spec check
     successes = [
         json.loads((tmp_path / f"run{seed}" / "evaluation" / "metrics.json").read_text())["overall"]["success_rate"]
         for seed in (0, 1)

@@ -244,6 +244,33 @@ def test_a_stage_hands_on_its_best_evaluated_policy(composer, tmp_path: Path, mo
     assert progress["stages"][0]["best_score"][0] == 0.9
 
 
+def test_time_to_spec_counts_every_stage_until_the_last_first_met_its_check(composer, tmp_path: Path, monkeypatch) -> None:
+    """skip_omega2: warm-up and Ω1 meet their checks at their first (2048 samples), Ω3 at its
+    second; the target domain met the spec after both earlier stages and 4096 samples of Ω3."""
+    from mlflow.tracking import MlflowClient
+
+    from quadcurr.reports.collect import RunFilter, collect
+
+    scripted_spec(monkeypatch, [0.9, 0.9, 0.2, 0.9])
+    cfg = smoke_cfg(
+        composer,
+        tmp_path,
+        "curriculum=skip_omega2",
+        "evaluation.enabled=false",
+        "budget.stop.max_timesteps=8192",
+        "+budget.stop.spec={every:2048,trials:4,seconds:8.0,success_rate:0.8,keep_best:false}",
+    )
+    summary = train(cfg, tmp_path / "run", {"curriculum": "skip_omega2", "seed": "0"})
+    assert [s["spec_met_at_timesteps"] for s in summary["stages"]] == [2048, 2048, 4096]
+    reached = summary["time_to_spec"]
+    before = sum(s["timesteps"] for s in summary["stages"][:2])  # (a stage ends one vector step after its check)
+    assert reached["samples"] == before + 4096 < summary["total_timesteps"]
+    assert sum(s["wall_clock_s"] for s in summary["stages"][:2]) < reached["wall_clock_s"] <= summary["total_wall_clock_s"]
+    runs = collect(MlflowClient(f"sqlite:///{tmp_path}/mlflow.db"), RunFilter()).runs
+    assert runs["samples_to_spec"].tolist() == [reached["samples"]]
+    assert runs["wall_clock_to_spec_s"].tolist() == [reached["wall_clock_s"]]
+
+
 def recorded_loads(monkeypatch) -> list[tuple[Path, int, int]]:
     """Every checkpoint the runner loads: (path, seed, the learner's timesteps once set up)."""
     loads: list[list] = []

@@ -23,7 +23,7 @@ class RunFilter:
 @dataclass
 class Collected:
     stages: pd.DataFrame  # run_id, curriculum, seed, stage_index, stage, timesteps, wall_clock_s, final_ecr, end_step
-    runs: pd.DataFrame  # run_id, curriculum, seed, sweep, robust_success_rate
+    runs: pd.DataFrame  # run_id, curriculum, seed, sweep, robust_success_rate, samples_to_spec, wall_clock_to_spec_s
     ecr: pd.DataFrame  # run_id, curriculum, seed, stage, step (cumulative samples), ecr
 
 
@@ -63,7 +63,13 @@ def collect(client, f: RunFilter) -> Collected:  # type: ignore[no-untyped-def]
         tags = parent.data.tags
         base = {"run_id": parent.info.run_id, "curriculum": tags["curriculum"], "seed": int(tags.get("seed", -1))}
         run_rows.append(
-            base | {"sweep": tags.get("sweep"), "robust_success_rate": parent.data.metrics.get("robust/overall/success_rate")}
+            base
+            | {
+                "sweep": tags.get("sweep"),
+                "robust_success_rate": parent.data.metrics.get("robust/overall/success_rate"),
+                "samples_to_spec": parent.data.metrics.get("samples_to_spec"),  # absent: never met
+                "wall_clock_to_spec_s": parent.data.metrics.get("wall_clock_to_spec_s"),
+            }
         )
         for child in sorted(by_parent.get(parent.info.run_id, []), key=lambda r: int(r.data.tags["stage_index"])):
             m = child.data.metrics

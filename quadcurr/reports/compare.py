@@ -1,4 +1,5 @@
-"""The paper's Table II over seeds (mean ± 95 % CI) and the ECR curves of every curriculum."""
+"""The paper's Table II over seeds (mean ± 95 % CI), the time to spec (median and its 95 %
+bootstrap CI) and the ECR curves of every curriculum."""
 
 from __future__ import annotations
 
@@ -23,6 +24,30 @@ def mean_ci(values: pd.Series) -> tuple[float, float, int]:
         return float(v[0]), float("nan"), 1
     half = stats.t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / np.sqrt(len(v))
     return float(v.mean()), float(half), len(v)
+
+
+def median_ci(values: pd.Series, resamples: int = 10_000) -> tuple[float, float, float]:
+    """Median and 95 % percentile-bootstrap interval (seeded: the same table every time). A
+    missing value is a seed that never got there: it counts as infinitely late, so the median
+    is finite only while most seeds got there."""
+    v = values.astype(float).fillna(np.inf).to_numpy()
+    if len(v) == 0:
+        return float("nan"), float("nan"), float("nan")
+    medians = np.median(np.random.default_rng(0).choice(v, size=(resamples, len(v))), axis=1)
+    low, high = np.quantile(medians, [0.025, 0.975], method="inverted_cdf")
+    return float(np.median(v)), float(low), float(high)
+
+
+def time_to_spec_table(data: Collected) -> pd.DataFrame:
+    """Per curriculum: how many seeds' target domain met the spec check, and the median
+    samples and wall-clock until it first did."""
+    rows = []
+    for curriculum, runs in data.runs.groupby("curriculum", sort=True):
+        row = {"curriculum": curriculum, "seeds": len(runs), "seeds_reaching_spec": int(runs["samples_to_spec"].notna().sum())}
+        for name in ("samples_to_spec", "wall_clock_to_spec_s"):
+            row[f"{name}_median"], row[f"{name}_ci_low"], row[f"{name}_ci_high"] = median_ci(runs[name])
+        rows.append(row)
+    return pd.DataFrame(rows)
 
 
 def table(data: Collected) -> pd.DataFrame:
@@ -72,6 +97,26 @@ def markdown(t: pd.DataFrame) -> str:
             f"| {_pm(r.robust_success_rate_mean * 100, r.robust_success_rate_ci95 * 100, '.0f')}{'' if np.isnan(r.robust_success_rate_mean) else ' %'} "
             f"| {'' if r.stage != TOTAL else f'{int(r.seeds_meeting_spec)} / {r.seeds}'} |"
         )
+    return "\n".join(lines) + "\n"
+
+
+def _median(median: float, low: float, high: float, scale: float, fmt: str) -> str:
+    def show(v: float) -> str:
+        return "never" if np.isinf(v) else format(v / scale, fmt)
+
+    return "–" if np.isnan(median) else f"{show(median)} ({show(low)} – {show(high)})"
+
+
+def time_to_spec_markdown(t: pd.DataFrame) -> str:
+    """Samples (millions) and wall-clock (minutes) until the target domain met the spec check."""
+    lines = [
+        "| curriculum | seeds meeting the spec check | samples to spec [M], median (95 % CI) | wall-clock to spec [min], median (95 % CI) |",
+        "|---|---|---|---|",
+    ]
+    for r in t.itertuples():
+        samples = _median(r.samples_to_spec_median, r.samples_to_spec_ci_low, r.samples_to_spec_ci_high, 1e6, ".2f")
+        wall = _median(r.wall_clock_to_spec_s_median, r.wall_clock_to_spec_s_ci_low, r.wall_clock_to_spec_s_ci_high, 60, ".1f")
+        lines.append(f"| {r.curriculum} | {r.seeds_reaching_spec} / {r.seeds} | {samples} | {wall} |")
     return "\n".join(lines) + "\n"
 
 

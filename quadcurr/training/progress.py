@@ -36,6 +36,7 @@ class StageProgress:
     best_at: int | None = None
     stop_reason: str | None = None
     run_id: str | None = None
+    spec_met_at: tuple[int, float] | None = None  # (stage timesteps, stage wall-clock s) of the first check that met the spec
 
     @property
     def final_ecr(self) -> float | None:
@@ -69,7 +70,8 @@ class RunState:
         stages = []
         for s in data["stages"]:
             s["ecr_history"] = [tuple(p) for p in s["ecr_history"]]
-            if s.get("best_score") is not None:
-                s["best_score"] = tuple(s["best_score"])
+            for key in ("best_score", "spec_met_at"):
+                if s.get(key) is not None:
+                    s[key] = tuple(s[key])
             stages.append(StageProgress(**s))
         return cls(data["parent_run_id"], stages, data["started_at"])

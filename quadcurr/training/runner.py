@@ -119,6 +119,7 @@ class CurriculumRunner:
                 "stop_reason": s.stop_reason,
                 "final_ecr": s.final_ecr,
                 "attempts": s.attempt,
+                "spec_met_at_timesteps": None if s.spec_met_at is None else s.spec_met_at[0],
             }
             for s in state.stages
         ]
@@ -128,6 +129,7 @@ class CurriculumRunner:
             "stages": stages,
             "total_timesteps": sum(s["timesteps"] for s in stages),
             "total_wall_clock_s": sum(s["wall_clock_s"] for s in stages),
+            "time_to_spec": time_to_spec(state),
             "mlflow_run_id": state.parent_run_id,
             # relative to the run directory, so a copied or moved run still names its policy
             "policy": relative_to_run(policy, self.run_dir) if policy else None,
@@ -135,6 +137,9 @@ class CurriculumRunner:
         write_atomic(self.run_dir / SUMMARY_FILE, json.dumps(summary, indent=2))
         parent, step = state.parent_run_id, summary["total_timesteps"]
         totals = {"total_timesteps": summary["total_timesteps"], "total_wall_clock_s": summary["total_wall_clock_s"]}
+        if summary["time_to_spec"] is not None:
+            reached = summary["time_to_spec"]
+            totals |= {"samples_to_spec": reached["samples"], "wall_clock_to_spec_s": reached["wall_clock_s"]}
         self.tracker.metrics(parent, totals | _stage_metrics(state), step)
         self.tracker.artifact(parent, self.run_dir / SUMMARY_FILE)
         write_ecr_figure(self.plan.curriculum, state, self.run_dir / ECR_FIGURE)
@@ -170,6 +175,16 @@ class CurriculumRunner:
             self.tracker.artifact(parent, path, EVALUATION_DIR)
         overall = metrics["overall"]
         print(f"{name} evaluation ({final.sim.backend}): {overall['success_rate']:.1%} of {overall['trials']} met the spec")
+
+
+def time_to_spec(state: RunState) -> dict[str, float] | None:
+    """Cumulative samples and wall-clock (every stage before it included) at which the last
+    stage — the curriculum's target domain — first met its spec check; None if it never did."""
+    last = state.stages[-1]
+    if last.spec_met_at is None:
+        return None
+    before = sum(s.wall_clock_s for s in state.stages[:-1])
+    return {"samples": last.start_timesteps + last.spec_met_at[0], "wall_clock_s": before + last.spec_met_at[1]}
 
 
 def _stage_metrics(state: RunState) -> dict[str, float]:

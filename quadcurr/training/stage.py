@@ -199,6 +199,9 @@ class StageRun:
         saved as ``best.zip``."""
         policy = policy_from_state_dict(self.model.policy.state_dict(), self.plan.policy_header(self.stage))
         result = spec_success_rate(self.plan, self.stage, policy)
+        record = self.record
+        if record.spec_met_at is None and result["eval/success_rate"] >= self.stage.stop.spec.success_rate:
+            record.spec_met_at = (record.timesteps, record.wall_clock_s + time.perf_counter() - self._clock)
         score = (result["eval/success_rate"], -result["eval/pos_error_m_median"])
         if self._keep_best and (self.record.best_score is None or score > self.record.best_score):
             self.record.best_score, self.record.best_at = score, self.record.timesteps
