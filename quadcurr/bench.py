@@ -1,5 +1,5 @@
 """Throughput of both simulator backends (30 Hz env steps incl. reward and observation) and
-of PPO training (env + learning) per preset."""
+of PPO training (env + learning) per preset; its ceiling is ``training/ceiling.py``."""
 
 from __future__ import annotations
 

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -102,3 +104,29 @@ def test_the_shipped_policy_was_trained_by_todays_default(composer) -> None:
     load_plan(shipped)
     default = OmegaConf.to_container(composer("train", ["progress=false"]), resolve=True)
     assert default == OmegaConf.to_container(shipped, resolve=True)
+
+
+def test_bench_reports_the_ppo_loop_against_its_update_ceiling(tmp_path: Path) -> None:
+    out = tmp_path / "bench.json"
+    result = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "quadcurr.cli",
+            "bench",
+            "--out",
+            str(out),
+            "min_seconds=0.1",
+            "vector_n_envs=[64]",
+            "ppo_rollouts=1",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stderr
+    ppo = json.loads(out.read_text())["ppo"]
+    for preset in ("paper", "fast"):
+        row = ppo[preset]
+        assert row["samples_per_s"] > 0 and row["update_ceiling_samples_per_s"] > 0
+        assert row["fraction_of_ceiling"] == pytest.approx(row["samples_per_s"] / row["update_ceiling_samples_per_s"])

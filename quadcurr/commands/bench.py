@@ -31,6 +31,7 @@ def bench(cfg: DictConfig) -> dict:
     from quadcurr.configtools import build, reject_unknown
     from quadcurr.errors import ConfigError
     from quadcurr.sim.agreement import backend_agreement
+    from quadcurr.training.ceiling import ppo_update_ceiling
     from quadcurr.training.settings import PPOSettings
 
     reject_unknown(cfg, BENCH_KEYS, "")
@@ -51,10 +52,15 @@ def bench(cfg: DictConfig) -> dict:
         "n_envs": best["n_envs"],
         "speedup_vs_pybullet": best["env_steps_per_s"] / report["pybullet"]["env_steps_per_s"],
     }
-    report["ppo"] = {
-        name: {"samples_per_s": ppo_rate(vehicle, sim, task, domain, ppo, int(cfg.ppo_rollouts), seed)}
-        for name, ppo in presets.items()
-    }
+    report["ppo"] = {}
+    for name, ppo in presets.items():
+        loop = ppo_rate(vehicle, sim, task, domain, ppo, int(cfg.ppo_rollouts), seed)
+        ceiling = ppo_update_ceiling(ppo, task.observation.dim, int(cfg.ppo_rollouts), seed)
+        report["ppo"][name] = {
+            "samples_per_s": loop,
+            "update_ceiling_samples_per_s": ceiling,  # the update alone, plain PyTorch, no simulator
+            "fraction_of_ceiling": loop / ceiling,
+        }
     if {"paper", "fast"} <= set(presets):
         report["ppo"]["fast_vs_paper"] = report["ppo"]["fast"]["samples_per_s"] / report["ppo"]["paper"]["samples_per_s"]
     report["agreement"] = backend_agreement(vehicle, sim, float(cfg.agreement_horizon_s), seed=seed, random_start=domain)
