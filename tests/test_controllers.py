@@ -12,9 +12,10 @@ from quadcurr import load_policy
 from quadcurr.controllers.pid import PIDController, PIDGains, mixer_matrix
 from quadcurr.errors import ControllerInputError, PolicyLoadError
 from quadcurr.evaluation.metrics import trial_metrics
-from quadcurr.evaluation.rollout import fly
+from quadcurr.evaluation.rollout import draw_mismatch, fly
 from quadcurr.sim import SimSettings, make_simulator
 from quadcurr.task.domains import InitDomain, PositionRegion
+from quadcurr.task.dynamics import load_dynamics
 from quadcurr.task.observation import observe
 from quadcurr.training.runner import train
 
@@ -130,3 +131,23 @@ def test_shipping_a_run_writes_policy_config_provenance_and_evaluation(smoke_run
     provenance = json.loads((tmp_path / "provenance.json").read_text())
     assert provenance["seed"] == 0 and provenance["trained_at_commit"]
     np.testing.assert_array_equal(load_policy(tmp_path / "policy.npz").weights[0], load_policy(smoke_run).weights[0])
+
+
+def test_the_disturbance_observer_cancels_weak_motors_and_a_steady_force(composer, vehicle) -> None:
+    """10 % less thrust and 0.015 N on every axis: the plain PID hovers centimetres off, the
+    one with the observer meets the spec. (With 0.03 N a 12° tilt limit leaves little to fly
+    with: holding against the force alone takes 9°.)"""
+    ranges = load_dynamics(
+        composer("evaluate", ["dynamics.thrust_scale=0.9", "dynamics.external_force_N=0.015"]).dynamics, "dynamics"
+    )
+    mismatch = draw_mismatch(ranges, 20, 0, 240)
+    settings = SimSettings(backend="vector")
+    starts = REGION_A.sample(np.random.default_rng(5), 20)
+    targets = np.tile([0.0, 0.0, 1.0, 0.0], (20, 1))
+    results = {}
+    for tau in (None, 0.3):
+        pid = PIDController(vehicle, PIDGains(disturbance_tau=tau), settings.dt)
+        flights = fly(make_simulator(vehicle, settings, 20), pid, starts, targets, 240, mismatch=mismatch)
+        results[tau] = trial_metrics(flights.t, flights.states, flights.targets)
+    assert results[None]["success"].mean() == 0 and np.median(results[None]["pos_error_m"]) > 0.05
+    assert results[0.3]["success"].mean() >= 0.9 and np.median(results[0.3]["pos_error_m"]) < 0.005

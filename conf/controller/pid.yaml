@@ -15,4 +15,6 @@ yaw_i: 0.0           # 1/s³, yaw integral (within integral_zone)
 yaw_integral_limit: 0.5
 yaw_d: 8.0
 max_yaw_error_deg: 45.0
+disturbance_tau: null  # s: a disturbance observer's time constant (null: off)
+disturbance_limit: 4.0 # m/s², per axis
 rpm_band: null        # null: 0 … max RPM; 0.05: the policy's ±5 % around hover

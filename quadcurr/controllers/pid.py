@@ -39,6 +39,12 @@ class PIDGains:
     yaw_integral_limit: float = 0.5  # rad·s
     yaw_d: float = 8.0  # 1/s
     max_yaw_error_deg: float = 45.0  # the yaw error the loop acts on is saturated here
+    # A disturbance observer: the measured acceleration (velocity change per step) minus what
+    # the last command should have given on the model, low-passed with this time constant (s),
+    # is subtracted from the next command, so a weaker motor set, a heavier drone or a steady
+    # force is cancelled in a few τ, whatever the position error. None: off.
+    disturbance_tau: float | None = None
+    disturbance_limit: float = 4.0  # m/s², per axis
     # None: motors use 0 … max RPM; a fraction b limits them to hover·(1 ± b), e.g. 0.05 for
     # the learned policy's ±5 % band, for a comparison with equal authority.
     rpm_band: float | None = None
@@ -52,6 +58,12 @@ class PIDGains:
         check(self.tilt_integral_limit >= 0, "tilt_integral_limit", f"must be non-negative, got {self.tilt_integral_limit}")
         check(self.yaw_integral_limit >= 0, "yaw_integral_limit", f"must be non-negative, got {self.yaw_integral_limit}")
         check(self.max_yaw_error_deg > 0, "max_yaw_error_deg", f"must be positive, got {self.max_yaw_error_deg}")
+        check(
+            self.disturbance_tau is None or self.disturbance_tau > 0,
+            "disturbance_tau",
+            f"must be positive or null, got {self.disturbance_tau}",
+        )
+        check(self.disturbance_limit >= 0, "disturbance_limit", f"must be non-negative, got {self.disturbance_limit}")
         check(self.rpm_band is None or 0 < self.rpm_band <= 1, "rpm_band", f"must lie in (0, 1] or be null, got {self.rpm_band}")
         for name in ("position_p", "position_i", "position_d"):
             check(all(g >= 0 for g in getattr(self, name)), name, f"gains must be non-negative, got {getattr(self, name)}")
@@ -73,11 +85,15 @@ class PIDController:
         self._integral = np.zeros((0, 3))
         self._yaw_integral = np.zeros(0)
         self._tilt_integral = np.zeros((0, 2))
+        self._disturbance = np.zeros((0, 3))
+        self._expected: np.ndarray | None = None  # (velocity, acceleration the last command should give)
 
     def reset(self, n: int) -> None:
         self._integral = np.zeros((n, 3))
         self._yaw_integral = np.zeros(n)
         self._tilt_integral = np.zeros((n, 2))
+        self._disturbance = np.zeros((n, 3))
+        self._expected = None
 
     def __call__(self, states: np.ndarray | Sequence[float], target: np.ndarray | Sequence[float]) -> np.ndarray:
         batch, single = as_batch(states, 12, "state")
@@ -95,6 +111,8 @@ class PIDController:
         accel = (
             np.asarray(g.position_p) * error + np.asarray(g.position_i) * self._integral - np.asarray(g.position_d) * s[:, 6:9]
         )
+        if g.disturbance_tau is not None:
+            accel -= self._observe_disturbance(s[:, 6:9])
         gravity = self.vehicle.gravity
         accel[:, 2] = np.maximum(accel[:, 2] + gravity, 0.1 * gravity)
         horizontal = np.linalg.norm(accel[:, :2], axis=1, keepdims=True)
@@ -125,6 +143,23 @@ class PIDController:
         forces = np.concatenate([thrust[:, None], torque], axis=1) @ self._unmix.T
         rpm = np.sqrt(np.maximum(forces, 0.0) / self.vehicle.kf)
         if g.rpm_band is None:
-            return np.clip(rpm, 0.0, self.vehicle.max_rpm)
-        hover = self.vehicle.hover_rpm
-        return np.clip(rpm, hover * (1 - g.rpm_band), min(hover * (1 + g.rpm_band), self.vehicle.max_rpm))
+            rpm = np.clip(rpm, 0.0, self.vehicle.max_rpm)
+        else:
+            hover = self.vehicle.hover_rpm
+            rpm = np.clip(rpm, hover * (1 - g.rpm_band), min(hover * (1 + g.rpm_band), self.vehicle.max_rpm))
+        if g.disturbance_tau is not None:
+            # what these RPMs should do on the model with the attitude asked for, checked next
+            # step: an inner loop that does not reach that attitude counts as a disturbance too
+            lift = self.vehicle.kf * np.sum(rpm**2, axis=1, keepdims=True) / self.vehicle.mass
+            self._expected = (s[:, 6:9].copy(), lift * desired_z - np.array([0.0, 0.0, gravity]))
+        return rpm
+
+    def _observe_disturbance(self, velocity: np.ndarray) -> np.ndarray:
+        """The low-passed acceleration the model did not predict over the last step."""
+        g = self.gains
+        if self._expected is not None:
+            previous_velocity, expected = self._expected
+            residual = (velocity - previous_velocity) / self.dt - expected
+            self._disturbance += min(1.0, self.dt / g.disturbance_tau) * (residual - self._disturbance)
+            self._disturbance = np.clip(self._disturbance, -g.disturbance_limit, g.disturbance_limit)
+        return self._disturbance
