@@ -18,9 +18,10 @@ from quadcurr.envs.vec_env import QuadVecEnv
 from quadcurr.errors import ConfigError
 from quadcurr.evaluation.rollout import draw_mismatch, fly
 from quadcurr.sim import SimSettings, make_simulator
+from quadcurr.task.actions import ActionSettings
 from quadcurr.task.domains import InitDomain, PositionRegion
 from quadcurr.task.dynamics import load_dynamics
-from quadcurr.task.observation import ObservationSettings, PolicyMemory
+from quadcurr.task.observation import LiftModel, ObservationSettings, PolicyMemory
 from quadcurr.task.settings import TaskSettings
 from quadcurr.training.curriculum import load_plan
 from quadcurr.vehicle import Vehicle
@@ -169,10 +170,33 @@ def test_the_integral_and_the_previous_action_by_hand() -> None:
     np.testing.assert_allclose(memory.observe(state, target)[0, 13:16], [0.2, 0.0, 0.0], atol=1e-6)
 
 
+def test_the_disturbance_estimate_by_hand() -> None:
+    """Level, at rest, then a step with 10 % more RPM than hover: the model expects
+    10·(1.1² − 1) = 2.1 m/s² up; the drone gained (0.1, 0, 0.1) m/s in 0.1 s, so the
+    unexplained acceleration is (1, 0, −1.1) m/s² (τ = dt: the estimate is the last residual)."""
+    lift = LiftModel(gravity=10.0, hover_rpm=1000.0, max_rpm=2000.0, action=ActionSettings(scale=0.2))
+    for kind, expected in (("relative", [0.1, 0.0, -0.11]), ("heading", [0.0, -0.1, -0.11])):
+        memory = PolicyMemory(ObservationSettings(kind=kind, disturbance_tau=0.1), 1, dt=0.1, lift=lift)
+        state = np.zeros((1, 12))
+        state[0, :3] = (0.0, 0.0, 1.0)
+        state[0, 5] = 0.0 if kind == "relative" else np.pi / 2  # heading: world +x is the body's −y
+        target = np.array([[0.0, 0.0, 1.0, state[0, 5]]])
+        np.testing.assert_array_equal(memory.observe(state, target)[0, -3:], 0.0)  # nothing to compare yet
+        memory.record(np.full((1, 4), 0.5))
+        state[0, 6:9] = (0.1, 0.0, 0.1)
+        np.testing.assert_allclose(memory.observe(state, target)[0, -3:], expected, atol=1e-6)
+        memory.reset()
+        np.testing.assert_array_equal(memory.observe(state, target)[0, -3:], 0.0)
+    with pytest.raises(ValueError, match="lift model"):
+        PolicyMemory(ObservationSettings(kind="relative", disturbance_tau=0.1), 1, dt=0.1)
+
+
 def test_the_deployed_policy_remembers_exactly_as_in_training(vehicle: Vehicle) -> None:
     """A policy with memory flown by the evaluator (LearnedPolicy, its own memory) takes the
     very actions it takes in the training env (the task's memory), step for step."""
-    settings = ObservationSettings(kind="heading", clip_position=0.3, integral_gain=10.0, previous_action=True)
+    settings = ObservationSettings(
+        kind="heading", clip_position=0.3, integral_gain=10.0, previous_action=True, disturbance_tau=0.3
+    )
     task = TaskSettings(observation=settings, episode_s=2.0)
     rng = np.random.default_rng(5)
     dims = [settings.dim, 32, 4]

@@ -3,6 +3,7 @@ returns, on 10 000 random inputs and in closed-loop flights; bad input is one cl
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -142,9 +143,15 @@ def test_an_existing_export_is_replaced_only_when_asked(tmp_path: Path, vehicle)
     assert (mine / "notes.txt").read_text() == "keep"
 
 
-def test_a_policy_at_another_rate_is_refused(vehicle, synthetic_policy) -> None:
+def test_a_policy_at_another_rate_or_with_a_disturbance_observer_is_refused(vehicle, synthetic_policy) -> None:
+    policy = synthetic_policy("heading", memory=True)
     with pytest.raises(PolicyLoadError, match="30 Hz"):
-        contract_for(synthetic_policy("heading", memory=True), vehicle, 50)
+        contract_for(policy, vehicle, 50)
+    observation = dataclasses.replace(policy.header.observation, integral_gain=0.0, previous_action=False, disturbance_tau=0.3)
+    header = dataclasses.replace(policy.header, observation=observation, gravity=vehicle.gravity)
+    weights = [np.zeros((4, observation.dim))]
+    with pytest.raises(PolicyLoadError, match="cannot be exported yet"):
+        contract_for(LearnedPolicy(weights, [np.zeros(4)], header), vehicle, 30)
 
 
 def export_cli(tmp_path: Path, *overrides: str) -> subprocess.CompletedProcess:

@@ -21,7 +21,7 @@ from quadcurr.configtools import build
 from quadcurr.controllers.inputs import as_batch, batch_targets
 from quadcurr.errors import PolicyLoadError
 from quadcurr.task.actions import ActionSettings, actions_to_rpm
-from quadcurr.task.observation import ObservationSettings, PolicyMemory
+from quadcurr.task.observation import LiftModel, ObservationSettings, PolicyMemory
 
 FORMAT_VERSION = 1
 ACTIVATIONS = {"tanh": np.tanh, "relu": lambda x: np.maximum(x, 0.0)}
@@ -39,6 +39,7 @@ class PolicyHeader:
     max_rpm: float
     default_target: tuple[float, float, float, float]  # the training target (x, y, z, yaw rad)
     control_dt: float | None = None  # s between calls; what a policy with memory integrates over
+    gravity: float | None = None  # m/s²; what a policy with a disturbance observer compares its lift with
 
 
 class LearnedPolicy:
@@ -60,14 +61,20 @@ class LearnedPolicy:
         self.biases = [np.asarray(b, dtype=np.float64) for b in biases]
         if header.observation.has_memory and not (header.control_dt and header.control_dt > 0):
             raise PolicyLoadError("a policy with memory needs its control period (control_dt) in its header")
+        if header.observation.disturbance_tau is not None and not (header.gravity and header.gravity > 0):
+            raise PolicyLoadError("a policy with a disturbance observer needs gravity in its header")
         self.header = header
         self._activation = ACTIVATIONS[header.activation]
-        self._memory = PolicyMemory(header.observation, 0, header.control_dt or 0.0)
+        self._lift = (
+            None if header.gravity is None else LiftModel(header.gravity, header.hover_rpm, header.max_rpm, header.action)
+        )
+        self._memory = PolicyMemory(header.observation, 0, header.control_dt or 0.0, self._lift)
 
     def reset(self, n: int) -> None:
-        """Forget the memory (integral, previous action) and prepare for ``n`` drones; call it
-        at the start of every flight. A call with another number of drones resets too."""
-        self._memory = PolicyMemory(self.header.observation, n, self.header.control_dt or 0.0)
+        """Forget the memory (integral, previous action, disturbance estimate) and prepare for
+        ``n`` drones; call it at the start of every flight. A call with another number of
+        drones resets too."""
+        self._memory = PolicyMemory(self.header.observation, n, self.header.control_dt or 0.0, self._lift)
 
     def actions(self, obs: np.ndarray) -> np.ndarray:
         """Deterministic actions in [−1, 1] for (N, obs_dim) observations."""

@@ -34,6 +34,7 @@ def header_for(task: TaskSettings, vehicle: Vehicle, activation: str, bounded_me
         max_rpm=vehicle.max_rpm,
         default_target=task.target.as_array(),
         control_dt=control_dt if task.observation.has_memory else None,
+        gravity=vehicle.gravity if task.observation.disturbance_tau is not None else None,
     )
 
 

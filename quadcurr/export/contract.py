@@ -65,6 +65,8 @@ def contract_for(policy: LearnedPolicy, vehicle: Vehicle, control_hz: int) -> Ex
         raise PolicyLoadError(
             "a policy observing the paper's raw state flies only to its training target; export needs kind relative or heading"
         )
+    if header.observation.disturbance_tau is not None:
+        raise PolicyLoadError("a policy with a disturbance observer (observation.disturbance_tau) cannot be exported yet")
     if header.control_dt is not None and not np.isclose(1.0 / header.control_dt, control_hz):
         raise PolicyLoadError(f"the policy runs at {1.0 / header.control_dt:g} Hz, the export was asked for {control_hz:g} Hz")
     if not np.isclose(vehicle.hover_rpm, header.hover_rpm, rtol=1e-9):

@@ -15,7 +15,7 @@ from quadcurr.sim.base import OMEGA, POS, Simulator
 from quadcurr.task.actions import actions_to_rpm
 from quadcurr.task.domains import InitDomain
 from quadcurr.task.dynamics import DynamicsRanges
-from quadcurr.task.observation import PolicyMemory
+from quadcurr.task.observation import LiftModel, PolicyMemory
 from quadcurr.task.reward import RewardTerms, compute_reward, exploration_height
 from quadcurr.task.settings import TaskSettings
 from quadcurr.vehicle import Vehicle
@@ -65,7 +65,8 @@ class StabilizationTask:
         self.height_bound = np.zeros(self.n)
         self.prev_omega = np.zeros((self.n, 3))
         self.states = np.zeros((self.n, 12))
-        self.memory = PolicyMemory(settings.observation, self.n, sim.settings.dt)
+        lift = LiftModel(vehicle.gravity, vehicle.hover_rpm, vehicle.max_rpm, settings.action)
+        self.memory = PolicyMemory(settings.observation, self.n, sim.settings.dt, lift)
 
     @property
     def obs_dim(self) -> int:

@@ -22,7 +22,12 @@ same code in training and in the deployed controller, reset at every episode:
   integral action, for thrust, weight and force offsets and for a yaw torque imbalance. With
   ``integral_zone`` it integrates only while the position error is below it (else holds);
 - ``previous_action`` appends the action of the step before (zeros after a reset), what a
-  policy needs to act through motor lag and latency.
+  policy needs to act through motor lag and latency;
+- ``disturbance_tau`` > 0 appends a disturbance observer's estimate: the measured acceleration
+  (velocity change over the step) minus what the last action should have given on the model
+  (its thrust along the body z axis, less gravity), low-passed with this time constant, in
+  units of g (heading frame for ``heading``). Unlike the integral it shows a weaker motor set,
+  a heavier drone or a steady force within a few τ, whatever the position error.
 """
 
 from __future__ import annotations
@@ -34,7 +39,8 @@ import numpy as np
 
 from quadcurr.configtools import check
 from quadcurr.sim.base import EULER, OMEGA, POS, VEL
-from quadcurr.sim.rotations import wrap_angle, yaw_rotation
+from quadcurr.sim.rotations import euler_to_matrix, wrap_angle, yaw_rotation
+from quadcurr.task.actions import ActionSettings, actions_to_rpm
 
 OBS_DIMS = {"paper": 12, "relative": 12, "heading": 13}
 
@@ -48,6 +54,7 @@ class ObservationSettings:
     integral_limit: float = 0.1  # m·s per axis (anti-windup)
     integral_zone: float | None = None  # m: integrate only this close to the target (None: always)
     previous_action: bool = False
+    disturbance_tau: float | None = None  # s; None: no disturbance estimate in the observation
 
     def __post_init__(self) -> None:
         check(self.position_scale > 0, "position_scale", f"must be positive, got {self.position_scale}")
@@ -59,7 +66,12 @@ class ObservationSettings:
             f"must be positive or null, got {self.integral_zone}",
         )
         check(
-            self.kind != "paper" or (self.integral_gain == 0 and not self.previous_action),
+            self.disturbance_tau is None or self.disturbance_tau > 0,
+            "disturbance_tau",
+            f"must be positive or null, got {self.disturbance_tau}",
+        )
+        check(
+            self.kind != "paper" or not self.has_memory,
             "kind",
             "the paper's raw state has no target to integrate or memory; use relative or heading",
         )
@@ -71,25 +83,50 @@ class ObservationSettings:
 
     @property
     def dim(self) -> int:
-        return OBS_DIMS[self.kind] + (4 if self.integral_gain > 0 else 0) + (4 if self.previous_action else 0)
+        extra = (4 if self.integral_gain > 0 else 0) + (4 if self.previous_action else 0)
+        return OBS_DIMS[self.kind] + extra + (3 if self.disturbance_tau is not None else 0)
 
     @property
     def has_memory(self) -> bool:
-        return self.integral_gain > 0 or self.previous_action
+        return self.integral_gain > 0 or self.previous_action or self.disturbance_tau is not None
+
+
+@dataclass(frozen=True)
+class LiftModel:
+    """The model's collective thrust acceleration for an action, what the disturbance
+    observer compares the measured acceleration with."""
+
+    gravity: float  # m/s²; at hover RPM the four motors carry exactly the weight
+    hover_rpm: float
+    max_rpm: float
+    action: ActionSettings
+
+    def acceleration(self, actions: np.ndarray) -> np.ndarray:
+        """(N,) thrust / mass in m/s² for (N, 4) actions."""
+        ratio = actions_to_rpm(actions, self.hover_rpm, self.max_rpm, self.action) / self.hover_rpm
+        return self.gravity * np.mean(ratio**2, axis=1)
 
 
 class PolicyMemory:
     """What a policy with memory carries from step to step, for N drones (see the module
     docstring): :meth:`observe` at every step, :meth:`record` the action taken."""
 
-    def __init__(self, settings: ObservationSettings, n: int, dt: float) -> None:
-        self.settings, self.dt = settings, dt
+    def __init__(self, settings: ObservationSettings, n: int, dt: float, lift: LiftModel | None = None) -> None:
+        if settings.disturbance_tau is not None and lift is None:
+            raise ValueError("a disturbance observer needs the lift model")
+        self.settings, self.dt, self.lift = settings, dt, lift
         self.integral = np.zeros((n, 4))  # x, y, z (world), yaw
         self.previous_action = np.zeros((n, 4))
+        self.disturbance = np.zeros((n, 3))  # m/s², world frame
+        self.previous_velocity = np.zeros((n, 3))
+        self.expected_acceleration = np.full((n, 3), np.nan)  # NaN: no step taken since the reset
+        self.body_z = np.zeros((n, 3))  # at the last observation, where the next action acts
 
     def reset(self, indices: np.ndarray | slice = slice(None)) -> None:
         self.integral[indices] = 0.0
         self.previous_action[indices] = 0.0
+        self.disturbance[indices] = 0.0
+        self.expected_acceleration[indices] = np.nan
 
     def observe(self, states: np.ndarray, targets: np.ndarray, indices: np.ndarray | slice = slice(None)) -> np.ndarray:
         """The observation of drones ``indices`` now, after integrating their current error."""
@@ -111,11 +148,32 @@ class PolicyMemory:
             parts.append((s.integral_gain * integral).astype(np.float32))
         if s.previous_action:
             parts.append(self.previous_action[indices].astype(np.float32))
+        if s.disturbance_tau is not None:
+            parts.append(self._observe_disturbance(states, indices).astype(np.float32))
         return np.concatenate(parts, axis=1)
+
+    def _observe_disturbance(self, states: np.ndarray, indices: np.ndarray | slice) -> np.ndarray:
+        """Update the estimate of drones ``indices`` with the step that led to ``states``."""
+        assert self.lift is not None and self.settings.disturbance_tau is not None
+        velocity = states[:, VEL]
+        expected = self.expected_acceleration[indices]
+        stepped = ~np.isnan(expected[:, 0])
+        residual = (velocity - self.previous_velocity[indices]) / self.dt - np.where(stepped[:, None], expected, 0.0)
+        gain = min(1.0, self.dt / self.settings.disturbance_tau)
+        estimate = self.disturbance[indices]
+        estimate = np.where(stepped[:, None], estimate + gain * (residual - estimate), estimate)
+        self.disturbance[indices] = estimate
+        self.previous_velocity[indices] = velocity
+        self.body_z[indices] = euler_to_matrix(states[:, EULER])[:, :, 2]
+        observed = estimate / self.lift.gravity
+        return yaw_rotation(states[:, EULER][:, 2], observed) if self.settings.kind == "heading" else observed
 
     def record(self, actions: np.ndarray) -> None:
         """The actions (clipped to [−1, 1], as executed) all N drones just took."""
         self.previous_action[:] = np.clip(actions, -1.0, 1.0)
+        if self.lift is not None and self.settings.disturbance_tau is not None:
+            lift = self.lift.acceleration(actions)[:, None] * self.body_z
+            self.expected_acceleration[:] = lift - np.array([0.0, 0.0, self.lift.gravity])
 
 
 def _clipped_error(states: np.ndarray, targets: np.ndarray, settings: ObservationSettings) -> np.ndarray:
