@@ -49,9 +49,9 @@ def _synthetic_policy(
     kind: str, memory: bool, activation: str = "tanh", bounded_mean: bool = True, seed: int = 0
 ) -> LearnedPolicy:
     """Random weights behind the shipped header, changed to exercise every branch the export
-    has: both observation kinds, integral (with a limit small enough to saturate) and previous
-    action, both activations, bounded or clipped means. Weights are large enough that actions
-    reach their limits."""
+    has: both observation kinds, integral (with a limit small enough to saturate), previous
+    action and disturbance observer, both activations, bounded or clipped means. Weights are
+    large enough that actions reach their limits."""
     shipped = load_policy()
     observation = ObservationSettings(
         kind=kind,
@@ -61,9 +61,15 @@ def _synthetic_policy(
         integral_limit=0.01,
         integral_zone=0.2,
         previous_action=memory,
+        disturbance_tau=0.2 if memory else None,
     )
     header = dataclasses.replace(
-        shipped.header, observation=observation, activation=activation, bounded_mean=bounded_mean, control_dt=1 / 30
+        shipped.header,
+        observation=observation,
+        activation=activation,
+        bounded_mean=bounded_mean,
+        control_dt=1 / 30,
+        gravity=9.8 if memory else None,
     )
     rng = np.random.default_rng(seed)
     sizes = [observation.dim, 32, 32, 4]

@@ -3,7 +3,6 @@ returns, on 10 000 random inputs and in closed-loop flights; bad input is one cl
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import subprocess
 import sys
@@ -121,10 +120,10 @@ def test_onnx_file_names_its_inputs_and_states_its_contract(tmp_path: Path, vehi
     assert [i.name for i in model.graph.input] == ["state", "target", "memory"]
     assert [o.name for o in model.graph.output] == ["rpm", "memory_out"]
     meta = {p.key: p.value for p in model.metadata_props}
-    assert meta["control_hz"] == "30" and "front-right" in meta["motor_order"] and "8 floats" in meta["memory"]
+    assert meta["control_hz"] == "30" and "front-right" in meta["motor_order"] and "18 floats" in meta["memory"]
     assert manifest["parity"]["inputs"] == 10_000 and manifest["parity"]["max_relative_rpm_error"] < 1e-4
-    multiply_adds = sum(w.size for w in policy.weights)  # 21·32 + 32·32 + 32·4 (heading 13 + integral 4 + previous action 4)
-    assert json.loads((tmp_path / "out" / "export.json").read_text())["contract"]["multiply_adds"] == multiply_adds == 1824
+    multiply_adds = sum(w.size for w in policy.weights)  # 24·32 + 32·32 + 32·4: heading 13, integral 4, action 4, disturbance 3
+    assert json.loads((tmp_path / "out" / "export.json").read_text())["contract"]["multiply_adds"] == multiply_adds == 1920
 
 
 def test_an_existing_export_is_replaced_only_when_asked(tmp_path: Path, vehicle) -> None:
@@ -143,15 +142,9 @@ def test_an_existing_export_is_replaced_only_when_asked(tmp_path: Path, vehicle)
     assert (mine / "notes.txt").read_text() == "keep"
 
 
-def test_a_policy_at_another_rate_or_with_a_disturbance_observer_is_refused(vehicle, synthetic_policy) -> None:
-    policy = synthetic_policy("heading", memory=True)
+def test_a_policy_at_another_rate_is_refused(vehicle, synthetic_policy) -> None:
     with pytest.raises(PolicyLoadError, match="30 Hz"):
-        contract_for(policy, vehicle, 50)
-    observation = dataclasses.replace(policy.header.observation, integral_gain=0.0, previous_action=False, disturbance_tau=0.3)
-    header = dataclasses.replace(policy.header, observation=observation, gravity=vehicle.gravity)
-    weights = [np.zeros((4, observation.dim))]
-    with pytest.raises(PolicyLoadError, match="cannot be exported yet"):
-        contract_for(LearnedPolicy(weights, [np.zeros(4)], header), vehicle, 30)
+        contract_for(synthetic_policy("heading", memory=True), vehicle, 50)
 
 
 def export_cli(tmp_path: Path, *overrides: str) -> subprocess.CompletedProcess:

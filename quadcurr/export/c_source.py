@@ -43,6 +43,10 @@ _HEADER = """\
 typedef struct {{
   float integral[4];        /* x, y, z (world), yaw error, integrated */
   float previous_action[4]; /* the last actions in [-1, 1] */
+  float disturbance[3];     /* the disturbance observer: its estimate (m/s^2, world), */
+  float previous_velocity[3];     /* the velocity it last saw, */
+  float expected_acceleration[3]; /* what the last RPMs should give on the model, */
+  float stepped;                  /* 1 once a step has been taken since the reset */
 }} quadcurr_policy_state_t;
 
 void quadcurr_policy_reset(quadcurr_policy_state_t *memory);
@@ -71,6 +75,9 @@ _SOURCE = """\
 #define ZONE {zone} /* integrate only within INTEGRAL_ZONE of the target */
 #define INTEGRAL_ZONE {integral_zone} /* m */
 #define PREVIOUS_ACTION {previous_action}
+#define DISTURBANCE {disturbance}
+#define DISTURBANCE_GAIN {disturbance_gain} /* dt / tau */
+#define GRAVITY {gravity}
 #define BOUNDED_MEAN {bounded_mean}
 #define ACTION_SCALE {action_scale}
 #define CONTROL_DT {control_dt}
@@ -107,6 +114,8 @@ static void heading(const float v[3], float c, float s, float out[3]) {{
 
 void quadcurr_policy_reset(quadcurr_policy_state_t *memory) {{
   for (int i = 0; i < 4; ++i) memory->integral[i] = memory->previous_action[i] = 0.0f;
+  for (int i = 0; i < 3; ++i) memory->disturbance[i] = memory->previous_velocity[i] = memory->expected_acceleration[i] = 0.0f;
+  memory->stepped = 0.0f;
 }}
 
 void quadcurr_policy_step(quadcurr_policy_state_t *memory, const float state[12], const float target[4],
@@ -173,6 +182,29 @@ void quadcurr_policy_step(quadcurr_policy_state_t *memory, const float state[12]
   for (int i = 0; i < 4; ++i) obs[n + i] = memory->previous_action[i];
   n += 4;
 #endif
+#if DISTURBANCE
+  float body_z[3]; /* where this step's thrust will point, R = Rz(yaw) Ry(pitch) Rx(roll) */
+  {{
+    const float cr = cosf(state[3]), sr = sinf(state[3]), cp = cosf(state[4]), sp = sinf(state[4]);
+    const float cy = cosf(yaw), sy = sinf(yaw);
+    body_z[0] = cy * sp * cr + sy * sr;
+    body_z[1] = sy * sp * cr - cy * sr;
+    body_z[2] = cp * cr;
+    float observed[3];
+    for (int i = 0; i < 3; ++i) {{
+      const float residual = (state[6 + i] - memory->previous_velocity[i]) / CONTROL_DT - memory->expected_acceleration[i];
+      memory->disturbance[i] += memory->stepped * DISTURBANCE_GAIN * (residual - memory->disturbance[i]);
+      memory->previous_velocity[i] = state[6 + i];
+      observed[i] = memory->disturbance[i] / GRAVITY;
+    }}
+#if HEADING_FRAME
+    heading(observed, c, s, &obs[n]);
+#else
+    for (int i = 0; i < 3; ++i) obs[n + i] = observed[i];
+#endif
+    n += 3;
+  }}
+#endif
   (void)n; /* n is now the observation size */
   (void)length;
 {layers}
@@ -185,6 +217,16 @@ void quadcurr_policy_step(quadcurr_policy_state_t *memory, const float state[12]
     memory->previous_action[i] = action;
     rpm_out[i] = clampf(QUADCURR_POLICY_HOVER_RPM * (1.0f + ACTION_SCALE * action), 0.0f, MAX_RPM);
   }}
+#if DISTURBANCE
+  float mean_square = 0.0f;
+  for (int i = 0; i < 4; ++i) {{
+    const float ratio = rpm_out[i] / QUADCURR_POLICY_HOVER_RPM;
+    mean_square += 0.25f * ratio * ratio;
+  }}
+  for (int i = 0; i < 3; ++i) memory->expected_acceleration[i] = GRAVITY * mean_square * body_z[i];
+  memory->expected_acceleration[2] -= GRAVITY;
+  memory->stepped = 1.0f;
+#endif
 }}
 """
 
@@ -244,6 +286,9 @@ def render_c(policy: LearnedPolicy, contract: ExportContract, version: str) -> d
         zone=int(settings.integral_zone is not None),
         integral_zone=_float(settings.integral_zone or 0.0),
         previous_action=int(settings.previous_action),
+        disturbance=int(settings.disturbance_tau is not None),
+        disturbance_gain=_float(min(1.0, 1.0 / (contract.control_hz * (settings.disturbance_tau or 1.0)))),
+        gravity=_float(contract.gravity or 0.0),
         bounded_mean=int(header.bounded_mean),
         action_scale=_float(header.action.scale),
         control_dt=_float(1.0 / contract.control_hz),

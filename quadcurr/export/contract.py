@@ -19,7 +19,11 @@ STATE_LAYOUT = (
 )
 TARGET_LAYOUT = "x y z (m, world), yaw (rad)"
 MOTOR_ORDER = "0 front-right (M1), 1 back-right (M2), 2 back-left (M3), 3 front-left (M4); x forward, y left"
-MEMORY_PARTS = {"integral": "integral of x y z (world) and yaw error", "previous_action": "previous action (4)"}
+MEMORY_PARTS = {  # name: (floats, what they are), in the order they are kept
+    "integral": (4, "integral of x y z (world) and yaw error"),
+    "previous_action": (4, "previous action"),
+    "disturbance": (10, "disturbance estimate (3, world), previous velocity (3), expected acceleration (3), stepped flag"),
+}
 
 
 @dataclass(frozen=True)
@@ -32,17 +36,18 @@ class ExportContract:
     rpm_min: float  # the lowest RPM the action range can command
     rpm_max: float
     kf: float  # N/RPM², thrust per motor = kf·rpm² (the model the policy was trained on)
-    memory: tuple[str, ...]  # the memory parts, in order, 4 floats each
+    memory: tuple[str, ...]  # the memory parts (MEMORY_PARTS), in order
+    gravity: float | None  # m/s², for the disturbance observer's model
     weight_count: int
     multiply_adds: int
 
     @property
     def memory_width(self) -> int:
-        return 4 * len(self.memory)
+        return sum(MEMORY_PARTS[m][0] for m in self.memory)
 
     def metadata(self) -> dict[str, str]:
         """ASCII key/values for the ONNX model's metadata and the C header's comment."""
-        memory = ", ".join(MEMORY_PARTS[m] for m in self.memory) or "none"
+        memory = ", ".join(f"{MEMORY_PARTS[m][1]} ({MEMORY_PARTS[m][0]})" for m in self.memory) or "none"
         return {
             "state": STATE_LAYOUT,
             "target": TARGET_LAYOUT,
@@ -65,8 +70,6 @@ def contract_for(policy: LearnedPolicy, vehicle: Vehicle, control_hz: int) -> Ex
         raise PolicyLoadError(
             "a policy observing the paper's raw state flies only to its training target; export needs kind relative or heading"
         )
-    if header.observation.disturbance_tau is not None:
-        raise PolicyLoadError("a policy with a disturbance observer (observation.disturbance_tau) cannot be exported yet")
     if header.control_dt is not None and not np.isclose(1.0 / header.control_dt, control_hz):
         raise PolicyLoadError(f"the policy runs at {1.0 / header.control_dt:g} Hz, the export was asked for {control_hz:g} Hz")
     if not np.isclose(vehicle.hover_rpm, header.hover_rpm, rtol=1e-9):
@@ -75,14 +78,13 @@ def contract_for(policy: LearnedPolicy, vehicle: Vehicle, control_hz: int) -> Ex
         )
     scale = header.action.scale
     low, high = (float(np.clip(header.hover_rpm * (1.0 + scale * a), 0.0, header.max_rpm)) for a in (-1.0, 1.0))
-    memory = tuple(
-        name
-        for name, used in (
-            ("integral", header.observation.integral_gain > 0),
-            ("previous_action", header.observation.previous_action),
-        )
-        if used
-    )
+    observation = header.observation
+    used = {
+        "integral": observation.integral_gain > 0,
+        "previous_action": observation.previous_action,
+        "disturbance": observation.disturbance_tau is not None,
+    }
+    memory = tuple(name for name in MEMORY_PARTS if used[name])
     return ExportContract(
         control_hz=int(control_hz),
         hover_rpm=header.hover_rpm,
@@ -91,6 +93,7 @@ def contract_for(policy: LearnedPolicy, vehicle: Vehicle, control_hz: int) -> Ex
         rpm_max=high,
         kf=vehicle.kf,
         memory=memory,
+        gravity=header.gravity,
         weight_count=sum(w.size + b.size for w, b in zip(policy.weights, policy.biases)),
         multiply_adds=sum(w.size for w in policy.weights),
     )

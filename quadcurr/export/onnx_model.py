@@ -16,7 +16,7 @@ import onnx
 from onnx import TensorProto, helper, numpy_helper
 
 from quadcurr.controllers.learned import LearnedPolicy
-from quadcurr.export.contract import ExportContract
+from quadcurr.export.contract import MEMORY_PARTS, ExportContract
 
 OPSET = 17
 
@@ -57,6 +57,15 @@ class _Graph:
         new_y = self.op("Sub", self.op("Mul", cos, y), self.op("Mul", sin, x))
         return self.op("Concat", new_x, new_y, z, axis=1)
 
+    def body_z(self, euler: str) -> str:
+        """(N, 3) body z axis in the world frame for roll, pitch, yaw (R = Rz·Ry·Rx)."""
+        (cr, sr), (cp, sp), (cy, sy) = (
+            (self.op("Cos", a), self.op("Sin", a)) for a in (self.columns(euler, i, i + 1) for i in range(3))
+        )
+        x = self.op("Add", self.op("Mul", cy, self.op("Mul", sp, cr)), self.op("Mul", sy, sr))
+        y = self.op("Sub", self.op("Mul", sy, self.op("Mul", sp, cr)), self.op("Mul", cy, sr))
+        return self.op("Concat", x, y, self.op("Mul", cp, cr), axis=1)
+
     def wrap(self, angle: str) -> str:
         two_pi = self.const(2.0 * np.pi)
         shifted = self.op("Add", angle, self.const(np.pi))
@@ -90,8 +99,10 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
         ]
     else:
         parts = [scaled, roll_pitch, yaw_error, velocity, rates]
-    memory_out: list[str] = []
-    offset = 0
+    memory_out: dict[str, str] = {}  # each memory part's next value, by name
+    offsets, start = {}, 0
+    for name in contract.memory:
+        offsets[name], start = start, start + MEMORY_PARTS[name][0]
     if "integral" in contract.memory:
         integrand = g.op("Concat", error, yaw_error, axis=1)
         if settings.integral_zone is not None:
@@ -100,13 +111,25 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
         step = g.op("Mul", integrand, g.const(1.0 / contract.control_hz))
         limit = settings.integral_limit
         integral = g.op("Clip", g.op("Add", g.columns("memory", 0, 4), step), g.const(-limit), g.const(limit))
-        memory_out.append(integral)
+        memory_out["integral"] = integral
         if settings.kind == "heading":  # integrated in the world frame, observed in the heading frame
             integral = g.op("Concat", g.heading(g.columns(integral, 0, 3), cos, sin), g.columns(integral, 3, 4), axis=1)
         parts.append(g.op("Mul", integral, g.const(settings.integral_gain)))
-        offset = 4
     if "previous_action" in contract.memory:
-        parts.append(g.columns("memory", offset, offset + 4))
+        parts.append(g.columns("memory", offsets["previous_action"], offsets["previous_action"] + 4))
+    if "disturbance" in contract.memory:
+        base = offsets["disturbance"]
+        estimate, previous_velocity = g.columns("memory", base, base + 3), g.columns("memory", base + 3, base + 6)
+        expected, stepped = g.columns("memory", base + 6, base + 9), g.columns("memory", base + 9, base + 10)
+        residual = g.op(
+            "Sub", g.op("Mul", g.op("Sub", velocity, previous_velocity), g.const(float(contract.control_hz))), expected
+        )
+        gain = min(1.0, 1.0 / (contract.control_hz * settings.disturbance_tau))
+        change = g.op("Mul", stepped, g.op("Mul", g.const(gain), g.op("Sub", residual, estimate)))
+        estimate = g.op("Add", estimate, change)
+        observed = g.op("Mul", estimate, g.const(1.0 / contract.gravity))
+        parts.append(g.heading(observed, cos, sin) if settings.kind == "heading" else observed)
+        body_z = g.body_z(g.columns("state", 3, 6))
     h = g.op("Concat", *parts, axis=1)
     activation = {"tanh": "Tanh", "relu": "Relu"}[header.activation]
     for i, (w, b) in enumerate(zip(policy.weights, policy.biases)):
@@ -117,16 +140,23 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
         h = g.op("Tanh", h)
     action = g.op("Clip", h, g.const(-1.0), g.const(1.0))
     if "previous_action" in contract.memory:
-        memory_out.append(action)
+        memory_out["previous_action"] = action
     rpm = g.op("Mul", g.op("Add", g.const(1.0), g.op("Mul", action, g.const(header.action.scale))), g.const(header.hover_rpm))
-    g.op("Clip", rpm, g.const(0.0), g.const(header.max_rpm), out="rpm")
+    rpm = g.op("Clip", rpm, g.const(0.0), g.const(header.max_rpm), out="rpm")
+    if "disturbance" in contract.memory:  # what these RPMs should do, checked at the next step
+        ratio = g.op("Div", rpm, g.const(header.hover_rpm))
+        sum_square = g.op("ReduceSum", g.op("Mul", ratio, ratio), g.const([1], np.int64), keepdims=1)
+        lift = g.op("Mul", sum_square, g.const(contract.gravity / 4))  # g · mean((rpm / hover)²)
+        expected = g.op("Sub", g.op("Mul", lift, body_z), g.const([0.0, 0.0, contract.gravity]))
+        ones = g.op("Add", g.op("Mul", stepped, g.const(0.0)), g.const(1.0))
+        memory_out["disturbance"] = g.op("Concat", estimate, velocity, expected, ones, axis=1)
 
     def tensor(name: str, width: int) -> onnx.ValueInfoProto:
         return helper.make_tensor_value_info(name, TensorProto.FLOAT, ["N", width])
 
     inputs, outputs = [tensor("state", 12), tensor("target", 4)], [tensor("rpm", 4)]
     if contract.memory:
-        g.op("Concat", *memory_out, axis=1, out="memory_out")
+        g.op("Concat", *(memory_out[name] for name in contract.memory), axis=1, out="memory_out")
         inputs.append(tensor("memory", contract.memory_width))
         outputs.append(tensor("memory_out", contract.memory_width))
     graph = helper.make_graph(g.nodes, "quadcurr_policy", inputs, outputs, g.constants)
