@@ -60,9 +60,11 @@ def test_smoke_curriculum_leaves_summary_checkpoints_and_mlflow_runs(composer, t
         "stages",
         "total_timesteps",
         "total_wall_clock_s",
+        "time_to_spec",
         "mlflow_run_id",
         "policy",
     }
+    assert summary["time_to_spec"] is None  # smoke has no spec check
     assert [s["name"] for s in summary["stages"]] == ["warmup", "omega1", "omega2", "omega3"]
     for index, stage in enumerate(summary["stages"], start=1):
         assert stage["timesteps"] >= 4096 and stage["wall_clock_s"] > 0

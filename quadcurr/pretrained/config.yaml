@@ -54,6 +54,7 @@ task:
     integral_limit: 0.1
     integral_zone: null
     previous_action: false
+    disturbance_tau: null
   reward:
     constant: 25.0
     target_weight: 20.0
