@@ -7,6 +7,8 @@ Inner loop (body frame): PD on the tilt error (the rotation taking body z to the
 and on the wrapped yaw error, scaled by the inertia into torques. The mixer inverts the
 Crazyflie's thrust/torque map (the vehicle's motor order and spins) to per-motor thrusts, then RPMs.
 The control law is the textbook one (as in gym-pybullet-drones' DSLPIDControl); the code is ours.
+For a vehicle that differs from the model it has integrators on position, tilt and yaw and a
+disturbance observer (``disturbance_tau``) that cancels what the model did not predict.
 """
 
 from __future__ import annotations
@@ -86,7 +88,7 @@ class PIDController:
         self._yaw_integral = np.zeros(0)
         self._tilt_integral = np.zeros((0, 2))
         self._disturbance = np.zeros((0, 3))
-        self._expected: np.ndarray | None = None  # (velocity, acceleration the last command should give)
+        self._expected: tuple[np.ndarray, np.ndarray] | None = None  # (velocity, acceleration the last command should give)
 
     def reset(self, n: int) -> None:
         self._integral = np.zeros((n, 3))
