@@ -29,17 +29,18 @@ THRUST_MAX = 0.12  # N per motor, the firmware's platform_defaults_cf2.h
 CONTROL_HZ = 30
 
 
-def build_app(policy, vehicle, folder: Path) -> ctypes.CDLL:
-    """The app's sources, the exported policy and the test shim as one host library."""
+def app_sources(policy, vehicle, folder: Path, shim: str) -> list[Path]:
+    """The app's sources, ``policy`` exported into ``folder/policy`` (where the app includes
+    it from) and a test shim."""
     (folder / "policy").mkdir(parents=True)
     for name, text in render_c(policy, contract_for(policy, vehicle, CONTROL_HZ), "test").items():
         (folder / "policy" / name).write_text(text)
-    sources = [
-        APP / "quadcurr_controller.c",
-        APP / "quadcurr_convert.c",
-        folder / "policy" / "quadcurr_policy.c",
-        STUB / "sil_shim.c",
-    ]
+    return [APP / "quadcurr_controller.c", APP / "quadcurr_convert.c", folder / "policy" / "quadcurr_policy.c", STUB / shim]
+
+
+def build_app(policy, vehicle, folder: Path) -> ctypes.CDLL:
+    """The app, the exported policy and the test shim as one host library."""
+    sources = app_sources(policy, vehicle, folder, "sil_shim.c")
     library = folder / "libapp.so"
     compile_c(sources, library, STUB / "firmware_stub", ("-shared", "-fPIC", "-I", str(folder)))
     lib = ctypes.CDLL(str(library))
@@ -175,9 +176,7 @@ def test_the_app_drives_the_firmwares_own_power_distribution(vehicle, tmp_path: 
         "#define CONFIG_PLATFORM_CF2 1\n#define CONFIG_CRAZYFLIE_21_PLUS 1\n#define CONFIG_ENABLE_THRUST_BAT_COMPENSATED 1\n#define CONFIG_CONTROLLER_OOT 1\n"
     )
     policy = load_policy()
-    (tmp_path / "policy").mkdir()
-    for name, text in render_c(policy, contract_for(policy, vehicle, CONTROL_HZ), "test").items():
-        (tmp_path / "policy" / name).write_text(text)
+    sources = app_sources(policy, vehicle, tmp_path, "firmware_shim.c")
     includes = [f"-I{base / d}" for d in FIRMWARE_INCLUDES] + [
         f"-I{tmp_path}",
         f"-I{STUB / 'firmware_stub'}",
@@ -199,12 +198,6 @@ def test_the_app_drives_the_firmwares_own_power_distribution(vehicle, tmp_path: 
         ],
         check=True,
     )
-    sources = [
-        APP / "quadcurr_controller.c",
-        APP / "quadcurr_convert.c",
-        tmp_path / "policy" / "quadcurr_policy.c",
-        STUB / "firmware_shim.c",
-    ]
     library = tmp_path / "libfirmware.so"
     compile_c([*sources, firmware_object], library, tmp_path, ("-shared", "-fPIC", "-std=gnu11", *includes))
     lib = ctypes.CDLL(str(library))

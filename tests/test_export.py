@@ -147,9 +147,10 @@ def test_a_policy_at_another_rate_is_refused(vehicle, synthetic_policy) -> None:
         contract_for(synthetic_policy("heading", memory=True), vehicle, 50)
 
 
-def export_cli(tmp_path: Path, *overrides: str) -> subprocess.CompletedProcess:
+def cli(tmp_path: Path, command: str, *overrides: str) -> subprocess.CompletedProcess:
+    """``quadcurr <command> <overrides>`` run in ``tmp_path``."""
     return subprocess.run(
-        [sys.executable, "-m", "quadcurr.cli", "export", *overrides], capture_output=True, text=True, timeout=300, cwd=tmp_path
+        [sys.executable, "-m", "quadcurr.cli", command, *overrides], capture_output=True, text=True, timeout=300, cwd=tmp_path
     )
 
 
@@ -163,40 +164,26 @@ def test_bad_policy_files_are_one_line(tmp_path: Path) -> None:
     arrays["w1"] = arrays["w1"][:, :10]  # the second layer no longer takes the first's 64 outputs
     np.savez(wrong, **arrays)
     for name, message in (("corrupt.npz", "not a quadcurr policy file"), ("wrong.npz", "layer shapes do not chain")):
-        result = export_cli(tmp_path, f"policy={name}", "out=x")
+        result = cli(tmp_path, "export", f"policy={name}", "out=x")
         assert result.returncode == 2 and message in result.stderr
         assert len(result.stderr.strip().splitlines()) == 1
         assert not (tmp_path / "x").exists()
-    result = export_cli(tmp_path, "format=tflite", "out=x")
+    result = cli(tmp_path, "export", "format=tflite", "out=x")
     assert result.returncode == 2 and "invalid config 'format'" in result.stderr
 
 
 def test_cli_exports_the_shipped_policy_and_evaluate_flies_it_trial_by_trial(tmp_path: Path) -> None:
     """The round trip: the compiled C in closed loop gives the NumPy policy's results."""
-    result = export_cli(tmp_path, "format=c", "out=exported")
+    result = cli(tmp_path, "export", "format=c", "out=exported")
     assert result.returncode == 0, result.stderr
     shipped = load_policy()
     weight_bytes = 4 * sum(w.size + b.size for w, b in zip(shipped.weights, shipped.biases))
     multiply_adds = sum(w.size for w in shipped.weights)
     assert f"{weight_bytes} bytes of float32 weights, {multiply_adds} multiply-adds per step at 30 Hz" in result.stdout
     results = {}
-    for name, overrides in {"ppo": [], "exported": ["controller=exported", "policy=exported"]}.items():
-        run = subprocess.run(
-            [
-                sys.executable,
-                "-m",
-                "quadcurr.cli",
-                "evaluate",
-                "progress=false",
-                "mlflow.enabled=false",
-                "trials=12",  # the robust protocol on PyBullet
-                f"hydra.run.dir={name}",
-                *overrides,
-            ],
-            capture_output=True,
-            text=True,
-            timeout=300,
-            cwd=tmp_path,
+    for name, overrides in {"ppo": [], "exported": ["controller=exported", "policy=exported"]}.items():  # robust, PyBullet
+        run = cli(
+            tmp_path, "evaluate", "progress=false", "mlflow.enabled=false", "trials=12", f"hydra.run.dir={name}", *overrides
         )
         assert run.returncode == 0, run.stderr
         results[name] = pd.read_csv(tmp_path / name / "trials.csv")
