@@ -122,3 +122,8 @@ def check(condition: bool, field: str, message: str) -> None:
     """Reject field ``field`` (relative to the dataclass being validated) unless true."""
     if not condition:
         raise FieldError(field, message)
+
+
+def check_positive_or_null(value: float | None, field: str) -> None:
+    """Reject an optional setting that is set but not positive."""
+    check(value is None or value > 0, field, f"must be positive or null, got {value}")

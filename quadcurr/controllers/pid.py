@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quadcurr.configtools import check
+from quadcurr.configtools import check, check_positive_or_null
 from quadcurr.controllers.inputs import as_batch, batch_targets
 from quadcurr.sim.rotations import euler_to_matrix, wrap_angle
 from quadcurr.vehicle import Vehicle
@@ -60,11 +60,7 @@ class PIDGains:
         check(self.tilt_integral_limit >= 0, "tilt_integral_limit", f"must be non-negative, got {self.tilt_integral_limit}")
         check(self.yaw_integral_limit >= 0, "yaw_integral_limit", f"must be non-negative, got {self.yaw_integral_limit}")
         check(self.max_yaw_error_deg > 0, "max_yaw_error_deg", f"must be positive, got {self.max_yaw_error_deg}")
-        check(
-            self.disturbance_tau is None or self.disturbance_tau > 0,
-            "disturbance_tau",
-            f"must be positive or null, got {self.disturbance_tau}",
-        )
+        check_positive_or_null(self.disturbance_tau, "disturbance_tau")
         check(self.disturbance_limit >= 0, "disturbance_limit", f"must be non-negative, got {self.disturbance_limit}")
         check(self.rpm_band is None or 0 < self.rpm_band <= 1, "rpm_band", f"must lie in (0, 1] or be null, got {self.rpm_band}")
         for name in ("position_p", "position_i", "position_d"):

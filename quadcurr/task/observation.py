@@ -37,7 +37,7 @@ from typing import Literal
 
 import numpy as np
 
-from quadcurr.configtools import check
+from quadcurr.configtools import check, check_positive_or_null
 from quadcurr.sim.base import EULER, OMEGA, POS, VEL
 from quadcurr.sim.rotations import euler_to_matrix, wrap_angle, yaw_rotation
 from quadcurr.task.actions import ActionSettings, actions_to_rpm
@@ -60,26 +60,14 @@ class ObservationSettings:
         check(self.position_scale > 0, "position_scale", f"must be positive, got {self.position_scale}")
         check(self.integral_gain >= 0, "integral_gain", f"must be non-negative, got {self.integral_gain}")
         check(self.integral_limit > 0, "integral_limit", f"must be positive, got {self.integral_limit}")
-        check(
-            self.integral_zone is None or self.integral_zone > 0,
-            "integral_zone",
-            f"must be positive or null, got {self.integral_zone}",
-        )
-        check(
-            self.disturbance_tau is None or self.disturbance_tau > 0,
-            "disturbance_tau",
-            f"must be positive or null, got {self.disturbance_tau}",
-        )
+        check_positive_or_null(self.integral_zone, "integral_zone")
+        check_positive_or_null(self.disturbance_tau, "disturbance_tau")
         check(
             self.kind != "paper" or not self.has_memory,
             "kind",
             "the paper's raw state has no target to integrate or memory; use relative or heading",
         )
-        check(
-            self.clip_position is None or self.clip_position > 0,
-            "clip_position",
-            f"must be positive or null, got {self.clip_position}",
-        )
+        check_positive_or_null(self.clip_position, "clip_position")
 
     @property
     def dim(self) -> int:

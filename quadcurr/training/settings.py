@@ -6,7 +6,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Literal
 
-from quadcurr.configtools import check
+from quadcurr.configtools import check, check_positive_or_null
 from quadcurr.tracking import TrackingSettings
 
 
@@ -40,7 +40,7 @@ class PPOSettings:
     def __post_init__(self) -> None:
         for name in ("n_envs", "n_steps", "batch_size", "n_epochs", "torch_threads"):
             check(getattr(self, name) >= 1, name, f"must be at least 1, got {getattr(self, name)}")
-        check(self.target_kl is None or self.target_kl > 0, "target_kl", f"must be positive or null, got {self.target_kl}")
+        check_positive_or_null(self.target_kl, "target_kl")
         check(self.learning_rate > 0, "learning_rate", f"must be positive, got {self.learning_rate}")
         check(0 < self.gamma <= 1, "gamma", f"must lie in (0, 1], got {self.gamma}")
         check(0 <= self.gae_lambda <= 1, "gae_lambda", f"must lie in [0, 1], got {self.gae_lambda}")
