@@ -241,14 +241,14 @@ def _array(name: str, values: np.ndarray) -> str:
     return f"static const float {name}[{len(flat)}] = {{\n  " + ",\n  ".join(rows) + "\n};"
 
 
-def _layer_calls(shapes: Iterable[tuple[int, int]], activation_between: bool) -> str:
+def _layer_calls(shapes: Iterable[tuple[int, int]]) -> str:
     """The forward pass: dense layers ping-ponging between the two buffers."""
     shapes = list(shapes)
     lines = []
     source, target = "buffer_a", "buffer_b"
     for i, (rows, cols) in enumerate(shapes):
         lines.append(f"  dense(W{i}, B{i}, {source}, {rows}, {cols}, {target});")
-        if i < len(shapes) - 1 and activation_between:
+        if i < len(shapes) - 1:
             lines.append(f"  for (int i = 0; i < {rows}; ++i) {target}[i] = ACTIVATION({target}[i]);")
         source, target = target, source
     lines.append(f"  const float *out = {source};")
@@ -296,6 +296,6 @@ def render_c(policy: LearnedPolicy, contract: ExportContract, version: str) -> d
         widest=max(settings.dim, *(w.shape[0] for w in policy.weights)),
         weights=weights,
         activation=activation,
-        layers=_layer_calls((w.shape for w in policy.weights), activation_between=True),
+        layers=_layer_calls(w.shape for w in policy.weights),
     )
     return {HEADER_NAME: header_text, SOURCE_NAME: source_text, KBUILD_NAME: "obj-y += quadcurr_policy.o\n"}

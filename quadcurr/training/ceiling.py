@@ -5,22 +5,15 @@ the real loop's samples/s as a fraction of this."""
 
 from __future__ import annotations
 
-import itertools
 import time
 
 import torch
+from stable_baselines3.common.torch_layers import create_mlp
 from torch import nn
 
 from quadcurr.training.settings import PPOSettings
 
 ACTIONS = 4
-
-
-def _mlp(sizes: list[int], activation: type[nn.Module]) -> nn.Sequential:
-    layers: list[nn.Module] = []
-    for fan_in, fan_out in itertools.pairwise(sizes):
-        layers += [nn.Linear(fan_in, fan_out), activation()]
-    return nn.Sequential(*layers)
 
 
 def ppo_update_ceiling(ppo: PPOSettings, obs_dim: int, updates: int, seed: int) -> float:
@@ -29,10 +22,9 @@ def ppo_update_ceiling(ppo: PPOSettings, obs_dim: int, updates: int, seed: int) 
     torch.manual_seed(seed)
     torch.set_num_threads(ppo.torch_threads)
     activation = {"tanh": nn.Tanh, "relu": nn.ReLU}[ppo.activation]
-    actor = nn.Sequential(_mlp([obs_dim, *ppo.actor], activation), nn.Linear(ppo.actor[-1], ACTIONS))
-    if ppo.bounded_mean:
-        actor.append(nn.Tanh())
-    critic = nn.Sequential(_mlp([obs_dim, *ppo.critic], activation), nn.Linear(ppo.critic[-1], 1))
+    # SB3's layer builder, the networks its MlpPolicy has; everything after is plain PyTorch
+    actor = nn.Sequential(*create_mlp(obs_dim, ACTIONS, list(ppo.actor), activation, squash_output=ppo.bounded_mean))
+    critic = nn.Sequential(*create_mlp(obs_dim, 1, list(ppo.critic), activation))
     log_std = nn.Parameter(torch.full((ACTIONS,), ppo.log_std_init))
     parameters = [*actor.parameters(), *critic.parameters(), log_std]
     optimizer = torch.optim.Adam(parameters, lr=ppo.learning_rate, eps=1e-5)  # SB3's eps
