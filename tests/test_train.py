@@ -63,8 +63,11 @@ def test_smoke_curriculum_leaves_summary_checkpoints_and_mlflow_runs(composer, t
         "time_to_spec",
         "mlflow_run_id",
         "policy",
+        "final_evaluation",
     }
     assert summary["time_to_spec"] is None  # smoke has no spec check
+    assert summary["final_evaluation"]["scenario"] == "robust" and summary["final_evaluation"]["trials"] == 30
+    assert 0.0 <= summary["final_evaluation"]["success_rate"] <= 1.0
     assert [s["name"] for s in summary["stages"]] == ["warmup", "omega1", "omega2", "omega3"]
     for index, stage in enumerate(summary["stages"], start=1):
         assert stage["timesteps"] >= 4096 and stage["wall_clock_s"] > 0
@@ -147,11 +150,15 @@ def test_next_stage_starts_from_previous_final_policy(composer, tmp_path: Path, 
         ("+curriculum.stages.omega3.task.observation.kind=paper", "curriculum.stages.omega3.task.observation"),
         ("curriculum.stages.omega1.stop.attempts=0", "curriculum.stages.omega1.stop.attempts"),
         ("task.observation.position_scale=0", "task.observation.position_scale"),
+        ("objective.metric=speed", "objective.metric"),
+        ("objective.seeds=[0,0]", "objective.seeds"),
+        ("objective.seeds=[]", "objective.seeds"),
+        ("objective.metric=final_success evaluation.enabled=false", "objective.metric"),
     ],
 )
 def test_bad_training_configs_fail_before_anything_is_written(composer, tmp_path: Path, override: str, key: str) -> None:
     with pytest.raises(ConfigError) as info:
-        train(smoke_cfg(composer, tmp_path, override), tmp_path / "run")
+        train(smoke_cfg(composer, tmp_path, *override.split()), tmp_path / "run")
     assert info.value.key == key
     assert not (tmp_path / "run").exists()
     assert not (tmp_path / "mlflow.db").exists()
@@ -396,3 +403,15 @@ def test_every_stage_runs_with_its_own_torch_threads(composer, tmp_path: Path, m
     )
     train(cfg, tmp_path / "run")
     assert calls == [1, 2]
+
+
+def test_a_run_that_fails_midway_is_failed_in_mlflow_not_left_running(composer, tmp_path: Path, monkeypatch) -> None:
+    def broken(self) -> None:  # e.g. a node running out of disk in the middle of a stage
+        raise OSError("No space left on device")
+
+    monkeypatch.setattr(stage_module.StageRun, "run", broken)
+    with pytest.raises(OSError, match="No space"):
+        train(smoke_cfg(composer, tmp_path), tmp_path / "run")
+    runs = mlflow_runs(tmp_path)
+    assert len(runs) == 2  # the parent and the stage that failed
+    assert {r.info.status for r in runs} == {"FAILED"}

@@ -52,12 +52,19 @@ class CurriculumRunner:
         try:
             return self._run_stages(state)
         except KeyboardInterrupt:
-            for record in state.stages:
-                if record.stop_reason is None:
-                    self.tracker.finish(record.run_id, "KILLED")
-            self.tracker.finish(state.parent_run_id, "KILLED")
+            self._close_unfinished(state, "KILLED")
             print(f"\ninterrupted; continue with  quadcurr train resume={self.run_dir}", file=sys.stderr)
             raise SystemExit(130) from None
+        except Exception:
+            # a job that fails (on a cluster node, say) shows as failed in MLflow, not as running forever
+            self._close_unfinished(state, "FAILED")
+            raise
+
+    def _close_unfinished(self, state: RunState, status: str) -> None:
+        for record in state.stages:
+            if record.stop_reason is None:
+                self.tracker.finish(record.run_id, status)
+        self.tracker.finish(state.parent_run_id, status)
 
     def _start(self) -> RunState:
         self.run_dir.mkdir(parents=True, exist_ok=True)
@@ -141,15 +148,16 @@ class CurriculumRunner:
             reached = summary["time_to_spec"]
             totals |= {"samples_to_spec": reached["samples"], "wall_clock_to_spec_s": reached["wall_clock_s"]}
         self.tracker.metrics(parent, totals | _stage_metrics(state), step)
-        self.tracker.artifact(parent, self.run_dir / SUMMARY_FILE)
         write_ecr_figure(self.plan.curriculum, state, self.run_dir / ECR_FIGURE)
         self.tracker.artifact(parent, self.run_dir / ECR_FIGURE)
         if self.plan.evaluation is not None and policy is not None:
-            self._evaluate_final(policy, parent, step)
+            summary["final_evaluation"] = self._evaluate_final(policy, parent, step)
+            write_atomic(self.run_dir / SUMMARY_FILE, json.dumps(summary, indent=2))
+        self.tracker.artifact(parent, self.run_dir / SUMMARY_FILE)
         self.tracker.finish(parent)
         return summary
 
-    def _evaluate_final(self, policy: Path, parent: str | None, step: int) -> None:
+    def _evaluate_final(self, policy: Path, parent: str | None, step: int) -> dict[str, Any]:
         """Fly the final policy through the configured scenario; log it to the parent run."""
         from quadcurr.controllers.loading import load_policy
         from quadcurr.evaluation.evaluator import EvaluationRequest, flat_metrics, write_evaluation
@@ -175,6 +183,12 @@ class CurriculumRunner:
             self.tracker.artifact(parent, path, EVALUATION_DIR)
         overall = metrics["overall"]
         print(f"{name} evaluation ({final.sim.backend}): {overall['success_rate']:.1%} of {overall['trials']} met the spec")
+        return {
+            "scenario": name,
+            "backend": final.sim.backend,
+            "trials": overall["trials"],
+            "success_rate": overall["success_rate"],
+        }
 
 
 def time_to_spec(state: RunState) -> dict[str, float] | None:
