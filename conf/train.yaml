@@ -9,6 +9,7 @@ defaults:
   - scenario@evaluation.scenario: robust
   - _self_
   - budget: default         # after _self_: a budget may override anything here
+  - optional hparams_search: null  # an Optuna search (conf/hparams_search/), with -m
 
 seed: 0
 resume: null              # a train run directory: continue it where it stopped
@@ -22,6 +23,9 @@ mlflow:
   tracking_uri: null      # null: sqlite:///mlflow.db here, what a bare `mlflow ui` shows
   experiment: quadcurr
   enabled: true
+objective:                # what the job returns to a sweeper (Optuna tunes on it)
+  metric: samples_to_spec # samples_to_spec (minimize; never met: +inf) | final_success (maximize)
+  seeds: null             # a list: train once per seed, return the median (one trial, several seeds)
 
 # Learning-side choices (measured: docs/results-2026-12-14.md); the reward and the stages
 # stay the paper's.

@@ -5,8 +5,12 @@ class ConfigError(ValueError):
     """A configuration value is invalid; ``key`` is its dotted path in the composed config."""
 
     def __init__(self, key: str, message: str) -> None:
-        self.key = key
+        self.key, self.message = key, message
         super().__init__(f"invalid config '{key}': {message}")
+
+    def __reduce__(self) -> tuple[type, tuple[str, str]]:
+        # picklable, so a sweep job's error reaches the sweep from another process or node
+        return (ConfigError, (self.key, self.message))
 
 
 class ControllerInputError(ValueError):

@@ -20,6 +20,7 @@ LAYERS: list[tuple[str, list[str]]] = [
             "quadcurr.configtools",
             "quadcurr.provenance",
             "quadcurr.runfiles",
+            "quadcurr.study",
             "quadcurr.tracking",
             "quadcurr.vehicle",
         ],

@@ -41,7 +41,7 @@ def test_joblib_sweep_runs_jobs_in_parallel_processes(tmp_path: Path) -> None:
     assert sorted(r.data.tags["curriculum"] for r in parents) == ["one_stage", "skip_omega2"]
     assert {r.data.tags["sweep"] for r in parents} == {"sweep"}
     assert all(
-        (tmp_path / "sweep" / f"{r.data.tags['sweep_job']}_{r.data.tags['curriculum']}_seed0" / "summary.json").exists()
+        (tmp_path / "sweep" / f"{r.data.tags['trial']}_{r.data.tags['curriculum']}_seed0" / "summary.json").exists()
         for r in parents
     )
 

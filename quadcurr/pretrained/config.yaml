@@ -272,6 +272,9 @@ mlflow:
   tracking_uri: null
   experiment: quadcurr
   enabled: true
+objective:
+  metric: samples_to_spec
+  seeds: null
 budget:
   stop:
     spec:

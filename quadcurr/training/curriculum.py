@@ -27,6 +27,7 @@ from quadcurr.task.domains import InitDomain
 from quadcurr.task.dynamics import DynamicsRanges, load_dynamics
 from quadcurr.task.settings import TaskSettings
 from quadcurr.tracking import TrackingSettings
+from quadcurr.training.objective import ObjectiveSettings
 from quadcurr.training.settings import PPOSettings, RunSettings, StopSettings
 from quadcurr.vehicle import Vehicle
 
@@ -44,6 +45,7 @@ TRAIN_KEYS = {
     "init_from",
     "progress",
     "mlflow",
+    "objective",
 }
 CURRICULUM_KEYS = {"name", "stages", "warmup"}
 STAGE_KEYS = {"domain", "task", "ppo", "dynamics", "stop", "enabled"}
@@ -103,6 +105,7 @@ class TrainPlan:
     sim: SimSettings
     run: RunSettings
     evaluation: FinalEvaluation | None = None
+    objective: ObjectiveSettings = field(default_factory=ObjectiveSettings)
 
     def policy_header(self, stage: Stage) -> PolicyHeader:
         """How ``stage``'s policy observes and acts, for the controller exported from it."""
@@ -137,7 +140,11 @@ def load_plan(cfg: DictConfig) -> TrainPlan:
         progress=bool(cfg.get("progress", True)),
         tracking=build(TrackingSettings, cfg.get("mlflow"), "mlflow"),
     )
-    return TrainPlan(str(curriculum.name), stages, vehicle, sim, run, _final_evaluation(cfg, sim))
+    evaluation = _final_evaluation(cfg, sim)
+    objective = build(ObjectiveSettings, cfg.get("objective"), "objective")
+    if objective.metric == "final_success" and evaluation is None:
+        raise ConfigError("objective.metric", "final_success needs the final evaluation (evaluation.enabled=true)")
+    return TrainPlan(str(curriculum.name), stages, vehicle, sim, run, evaluation, objective)
 
 
 def _load_stages(cfg: DictConfig, stages_cfg: Any, budget: Budget) -> tuple[Stage, ...]:

@@ -1,0 +1,58 @@
+"""What a training job returns to a sweeper: a number per run, and the median over a trial's seeds.
+
+Hydra's Optuna sweeper tunes on the value the job returns. Tuning RL on one seed tunes to that
+seed's luck — between seeds of one setting, samples-to-spec varies by a third or more
+(docs/results-2026-12-14.md) — so ``objective.seeds`` makes one job (one Optuna trial) train
+the same config once per seed and return the median:
+
+- ``samples_to_spec`` (minimize): cumulative samples at which the curriculum's target stage
+  first met its spec check; a run that never met it counts as +inf, worse than any that did;
+- ``final_success`` (maximize): the success rate of the run's final evaluation
+  (``evaluation.scenario``), the view at a fixed training budget.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+
+from quadcurr.configtools import check
+
+METRICS = ("samples_to_spec", "final_success")
+
+
+@dataclass(frozen=True)
+class ObjectiveSettings:
+    metric: Literal["samples_to_spec", "final_success"] = "samples_to_spec"
+    seeds: tuple[int, ...] | None = None  # None: the run's own seed only
+
+    def __post_init__(self) -> None:
+        check(self.metric in METRICS, "metric", f"must be one of {', '.join(METRICS)}, got {self.metric!r}")
+        if self.seeds is not None:
+            check(len(self.seeds) > 0, "seeds", "a trial needs at least one seed (or null: the run's own)")
+            check(len(set(self.seeds)) == len(self.seeds), "seeds", f"must be distinct, got {list(self.seeds)}")
+
+
+def run_value(summary: Mapping[str, Any], metric: str) -> float:
+    """The objective of one finished training run, from its ``summary.json`` contents."""
+    if metric == "samples_to_spec":
+        reached = summary.get("time_to_spec")
+        return math.inf if reached is None else float(reached["samples"])
+    evaluation = summary.get("final_evaluation")
+    if evaluation is None:
+        raise ValueError("the run has no final evaluation (evaluation.enabled=false)")
+    return float(evaluation["success_rate"])
+
+
+def trial_value(values: Iterable[float]) -> float:
+    """The median over a trial's seeds (+inf if at least half of them never met the spec)."""
+    return float(np.median(np.asarray(list(values), dtype=float)))
+
+
+def as_json_number(value: float) -> float | None:
+    """JSON has no infinity: a run that never met the spec is written as null."""
+    return None if math.isinf(value) else value

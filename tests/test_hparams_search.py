@@ -1,0 +1,130 @@
+"""Hyperparameter search with Hydra's Optuna sweeper: several seeds per trial, the median as the
+objective, the study recorded beside the MLflow runs and resumable."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import optuna
+import pytest
+import yaml
+from mlflow.tracking import MlflowClient
+
+from quadcurr.study import RecordedStudyStorage, read_trials
+from quadcurr.training.objective import run_value, trial_value
+
+SEARCH_SPACE = {"ppo.n_epochs", "ppo.learning_rate", "ppo.ent_coef", "ppo.clip_range"}
+
+
+def search(tmp_path: Path, n_trials: int) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "quadcurr.cli",
+            "train",
+            "-m",
+            "hparams_search=ppo_fast_at_budget",
+            "budget=smoke",
+            "ppo.batch_size=1024",  # fixed: the smoke budget's rollout holds 2048 samples
+            "progress=false",
+            f"hydra.sweeper.n_trials={n_trials}",
+            f"hydra.sweeper.storage.path={tmp_path}/study.json",
+            f"mlflow.tracking_uri=sqlite:///{tmp_path}/mlflow.db",
+            f"hydra.sweep.dir={tmp_path}/sweep",
+        ],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
+
+
+def test_a_smoke_search_trains_every_trial_on_three_seeds_and_records_the_study(tmp_path: Path) -> None:
+    result = search(tmp_path, n_trials=3)
+    assert result.returncode == 0, result.stderr[-3000:]
+    trials = read_trials(tmp_path / "study.json")
+    assert [t["number"] for t in trials] == [0, 1, 2]
+    assert {t["state"] for t in trials} == {"COMPLETE"}
+    assert all(set(t["params"]) == SEARCH_SPACE for t in trials)
+    assert len({t["params"]["ppo.learning_rate"] for t in trials}) == 3  # the sampler proposed, not one fixed setting
+
+    client = MlflowClient(f"sqlite:///{tmp_path}/mlflow.db")
+    parents = [
+        r
+        for r in client.search_runs([client.get_experiment_by_name("quadcurr").experiment_id])
+        if "mlflow.parentRunId" not in r.data.tags
+    ]
+    assert sorted((r.data.tags["trial"], r.data.tags["seed"]) for r in parents) == [
+        (str(t), str(s)) for t in range(3) for s in range(3)
+    ]
+    assert {r.data.tags["sweep"] for r in parents} == {"sweep"}
+    for trial in trials:
+        record = json.loads((tmp_path / "sweep" / f"trial{trial['number']}" / "objective.json").read_text())
+        runs = {r.data.tags["seed"]: r for r in parents if r.data.tags["trial"] == str(trial["number"])}
+        # every seed trained with the trial's parameters, and its value is the run's own result
+        for seed, run in runs.items():
+            assert float(run.data.params["ppo.learning_rate"]) == pytest.approx(trial["params"]["ppo.learning_rate"])
+            summary = json.loads((tmp_path / "sweep" / f"trial{trial['number']}" / f"seed{seed}" / "summary.json").read_text())
+            assert record["seeds"][seed] == run_value(summary, "final_success") == run.data.metrics["robust/overall/success_rate"]
+        assert record["value"] == trial["value"] == float(np.median(list(record["seeds"].values())))
+    best = yaml.safe_load((tmp_path / "sweep" / "optimization_results.yaml").read_text())
+    assert best["best_value"] == max(t["value"] for t in trials)
+
+    # the same command again goes on with the recorded study
+    result = search(tmp_path, n_trials=1)
+    assert result.returncode == 0, result.stderr[-3000:]
+    again = read_trials(tmp_path / "study.json")
+    assert [t["number"] for t in again] == [0, 1, 2, 3]
+    assert again[:3] == trials
+
+
+def toy_objective(trial: optuna.Trial) -> float:
+    x = trial.suggest_float("lr", 1e-4, 1e-2, log=True)
+    return math.inf if trial.suggest_categorical("n", [3, 5]) == 5 else x
+
+
+def test_the_recorded_study_comes_back_with_its_values_and_distributions(tmp_path: Path) -> None:
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    path = tmp_path / "study.json"
+    first = optuna.create_study(
+        study_name="s", storage=RecordedStudyStorage(str(path)), sampler=optuna.samplers.RandomSampler(seed=0)
+    )
+    first.optimize(toy_objective, n_trials=8)
+    assert any(math.isinf(t.value) for t in first.trials)  # +inf survives JSON ("inf")
+    second = optuna.create_study(
+        study_name="s", storage=RecordedStudyStorage(str(path)), sampler=optuna.samplers.RandomSampler(seed=1)
+    )
+    assert [(t.params, t.value, t.distributions) for t in second.trials] == [
+        (t.params, t.value, t.distributions) for t in first.trials
+    ]
+    assert second.best_trial.params == first.best_trial.params
+    other = optuna.create_study(study_name="other", storage=RecordedStudyStorage(str(path)))
+    assert other.trials == []  # a study of another name starts empty
+    with pytest.raises(ValueError, match="name one"):
+        read_trials(path)  # the file now holds two studies
+
+
+def test_a_trial_still_running_when_its_sweep_stopped_is_not_brought_back(tmp_path: Path) -> None:
+    path = tmp_path / "study.json"
+    study = optuna.create_study(study_name="s", storage=RecordedStudyStorage(str(path)))
+    study.optimize(toy_objective, n_trials=2)
+    study.ask()  # asked, never told: the sweep was killed during this trial
+    assert [t["state"] for t in read_trials(path)] == ["COMPLETE", "COMPLETE", "RUNNING"]
+    resumed = optuna.create_study(study_name="s", storage=RecordedStudyStorage(str(path)))
+    assert len(resumed.trials) == 2
+
+
+def test_the_objective_over_seeds_is_the_median_and_never_is_worst() -> None:
+    never = {"time_to_spec": None}
+    assert run_value(never, "samples_to_spec") == math.inf
+    assert run_value({"time_to_spec": {"samples": 5e6, "wall_clock_s": 100.0}}, "samples_to_spec") == 5e6
+    assert trial_value([4e6, math.inf, 6e6]) == 6e6  # one seed's failure does not decide the trial
+    assert trial_value([4e6, math.inf, math.inf]) == math.inf  # most failing does
+    with pytest.raises(ValueError, match="no final evaluation"):
+        run_value({"time_to_spec": None}, "final_success")
