@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install train test test-slow test-firmware lint format bench ship-policy clean
+.PHONY: install train test test-slow test-slurm test-firmware lint format bench ship-policy clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -22,6 +22,12 @@ test: $(STAMP)
 # every test, the slow ones (real sweeps through launchers) included
 test-slow: $(STAMP)
 	$(BIN)/python -m pytest -q -m "slow or not slow"
+
+# sweeps through the submitit launcher on a real one-node SLURM cluster started on this
+# machine; installs Debian's slurm-wlm and munge first when they are missing (needs root)
+test-slurm: $(STAMP)
+	command -v slurmctld >/dev/null || { apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q slurm-wlm munge; }
+	$(BIN)/python -m pytest -q -m slurm tests/test_slurm.py
 
 # the Crazyflie app against the firmware's own headers and power distribution (a checkout of
 # bitcraze/crazyflie-firmware): make test-firmware CRAZYFLIE_FIRMWARE=<path>
