@@ -6,7 +6,7 @@ per stage (``stage``, ``stage_index``); evaluation runs (tag ``kind=evaluation``
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import pandas as pd
 
@@ -25,6 +25,9 @@ class Collected:
     stages: pd.DataFrame  # run_id, curriculum, seed, stage_index, stage, timesteps, wall_clock_s, final_ecr, end_step
     runs: pd.DataFrame  # run_id, curriculum, seed, sweep, robust_success_rate, samples_to_spec, wall_clock_to_spec_s
     ecr: pd.DataFrame  # run_id, curriculum, seed, stage, step (cumulative samples), ecr
+    difficulty: pd.DataFrame = field(
+        default_factory=pd.DataFrame
+    )  # run_id, curriculum, seed, step, difficulty (automatic curricula)
 
 
 def _search_filter(f: RunFilter) -> str:
@@ -58,7 +61,7 @@ def collect(client, f: RunFilter) -> Collected:  # type: ignore[no-untyped-def]
     by_parent: dict[str, list] = {}
     for child in children:
         by_parent.setdefault(child.data.tags.get("mlflow.parentRunId", ""), []).append(child)
-    stage_rows, run_rows, ecr_rows = [], [], []
+    stage_rows, run_rows, ecr_rows, difficulty_rows = [], [], [], []
     for parent in parents:
         tags = parent.data.tags
         base = {"run_id": parent.info.run_id, "curriculum": tags["curriculum"], "seed": int(tags.get("seed", -1))}
@@ -86,4 +89,9 @@ def collect(client, f: RunFilter) -> Collected:  # type: ignore[no-untyped-def]
                 }
             )
             ecr_rows += [base | {"stage": child.data.tags["stage"], "step": h.step, "ecr": h.value} for h in history]
-    return Collected(pd.DataFrame(stage_rows), pd.DataFrame(run_rows), pd.DataFrame(ecr_rows))
+            if "difficulty" in m:
+                difficulty_rows += [
+                    base | {"step": h.step, "difficulty": h.value}
+                    for h in client.get_metric_history(child.info.run_id, "difficulty")
+                ]
+    return Collected(pd.DataFrame(stage_rows), pd.DataFrame(run_rows), pd.DataFrame(ecr_rows), pd.DataFrame(difficulty_rows))

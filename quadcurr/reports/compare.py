@@ -146,7 +146,15 @@ def ecr_figure(data: Collected, path: Path, points: int = 200) -> None:
         for end in ends:
             ax.axvline(end / 1e6, color=color, ls=":", lw=0.8, alpha=0.5)
     ax.set(xlabel="samples [M]", ylabel="ECR (mean episode return)", title="ECR per curriculum; dotted: each run's stage ends")
-    ax.legend()
+    ax.legend(loc="upper left")
+    if not data.difficulty.empty:  # automatic curricula: their difficulty on a second axis
+        twin = ax.twinx()
+        curricula = sorted(data.ecr["curriculum"].unique())
+        for (curriculum, _), run in data.difficulty.groupby(["curriculum", "run_id"]):
+            color = cmap(curricula.index(curriculum) % 10) if curriculum in curricula else "k"
+            run = run.sort_values("step")
+            twin.step(run["step"] / 1e6, run["difficulty"], where="post", color=color, ls="--", lw=1.0, alpha=0.8)
+        twin.set(ylabel="difficulty (dashed)", ylim=(-0.02, 1.05))
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -51,11 +51,10 @@ class StabilizationTask:
         """``dynamics``: the model mismatch each episode draws (and the observation noise);
         None or nominal draws nothing, so the task runs exactly as without it."""
         self.sim = sim
-        self.dynamics = None if dynamics is None or dynamics.is_nominal else dynamics
+        self.set_start_distribution(domain, dynamics)
         self.n = sim.n
         self.vehicle = vehicle
         self.settings = settings
-        self.domain = domain
         self.rng = np.random.default_rng(seed)
         self.max_steps = int(round(settings.episode_s / sim.settings.dt))
         self.max_tilt = np.radians(settings.max_tilt_deg)
@@ -67,6 +66,12 @@ class StabilizationTask:
         self.states = np.zeros((self.n, 12))
         lift = LiftModel(vehicle.gravity, vehicle.hover_rpm, vehicle.max_rpm, settings.action)
         self.memory = PolicyMemory(settings.observation, self.n, sim.settings.dt, lift)
+
+    def set_start_distribution(self, domain: InitDomain, dynamics: DynamicsRanges | None) -> None:
+        """Where the next episodes start and which mismatch they draw (an automatic
+        curriculum changes them during training); episodes under way go on as they are."""
+        self.domain = domain
+        self.dynamics = None if dynamics is None or dynamics.is_nominal else dynamics
 
     @property
     def obs_dim(self) -> int:

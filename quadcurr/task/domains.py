@@ -7,7 +7,7 @@ The same classes express the evaluation regions A, B and C.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 import numpy as np
@@ -58,6 +58,16 @@ class PositionRegion:
         z = rng.uniform(-0.5 * self.height, 0.5 * self.height, n)
         return center + np.stack([r * np.cos(phi), r * np.sin(phi), z], axis=1)
 
+    def scaled(self, fraction: float) -> PositionRegion:
+        """The region shrunk towards its centre: radii and height × ``fraction`` (a point at 0)."""
+        if self.shape == "point" or fraction == 1.0:
+            return self
+        if fraction == 0.0:
+            return PositionRegion("point", self.center)
+        return replace(
+            self, radius=self.radius * fraction, inner_radius=self.inner_radius * fraction, height=self.height * fraction
+        )
+
     def contains(self, positions: np.ndarray, tol: float = 1e-9) -> np.ndarray:
         """Whether each (k, 3) position lies in the region."""
         offset = np.asarray(positions) - np.asarray(self.center)
@@ -84,6 +94,22 @@ class InitDomain:
         for name in ("roll_deg", "pitch_deg"):
             lo, hi = getattr(self, name)
             check(lo > -90 and hi < 90, name, f"must lie within (-90, 90) degrees, got [{lo}, {hi}]")
+
+    def scaled(self, fraction: float) -> InitDomain:
+        """The domain shrunk towards rest at its centre by ``fraction`` in [0, 1]: every range
+        and the position region × ``fraction`` (0: all starts at the centre, level, at rest)."""
+
+        def shrink(bounds: tuple[float, float]) -> tuple[float, float]:
+            return (bounds[0] * fraction, bounds[1] * fraction)
+
+        return InitDomain(
+            self.position.scaled(fraction),
+            shrink(self.roll_deg),
+            shrink(self.pitch_deg),
+            shrink(self.yaw_deg),
+            shrink(self.linear_velocity),
+            shrink(self.angular_velocity),
+        )
 
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
         """(n, 12) start states: position, roll/pitch/yaw, linear and angular velocity."""

@@ -27,6 +27,7 @@ from quadcurr.task.domains import InitDomain
 from quadcurr.task.dynamics import DynamicsRanges, load_dynamics
 from quadcurr.task.settings import TaskSettings
 from quadcurr.tracking import TrackingSettings
+from quadcurr.training.autocurriculum import AutoCurriculum
 from quadcurr.training.objective import ObjectiveSettings
 from quadcurr.training.settings import PPOSettings, RunSettings, StopSettings
 from quadcurr.vehicle import Vehicle
@@ -48,7 +49,7 @@ TRAIN_KEYS = {
     "objective",
 }
 CURRICULUM_KEYS = {"name", "stages", "warmup"}
-STAGE_KEYS = {"domain", "task", "ppo", "dynamics", "stop", "enabled"}
+STAGE_KEYS = {"domain", "task", "ppo", "dynamics", "stop", "enabled", "autocurriculum"}
 
 
 @dataclass(frozen=True)
@@ -59,6 +60,7 @@ class Stage:
     ppo: PPOSettings
     stop: StopSettings
     dynamics: DynamicsRanges  # the model mismatch its episodes draw
+    auto: AutoCurriculum | None = None  # grow the start distribution towards domain/dynamics by itself
 
 
 @dataclass(frozen=True)
@@ -172,8 +174,11 @@ def _load_stages(cfg: DictConfig, stages_cfg: Any, budget: Budget) -> tuple[Stag
                 ppo=build(PPOSettings, _merged(cfg.get("ppo"), stage_cfg.get("ppo")), f"{key}.ppo"),
                 stop=build(StopSettings, _merged(stage_cfg.get("stop"), budget.stop), f"{key}.stop"),
                 dynamics=_stage_dynamics(cfg, stage_cfg, key, task.episode_s),
+                auto=_autocurriculum(stage_cfg, key),
             )
         )
+        if stages[-1].auto is not None and stages[-1].stop.attempts != 1:
+            raise ConfigError(f"{key}.stop.attempts", "a stage with an automatic curriculum makes one attempt")
     if not stages:
         raise ConfigError("curriculum.stages", "every stage is disabled")
     first = stages[0]
@@ -187,6 +192,11 @@ def _load_stages(cfg: DictConfig, stages_cfg: Any, budget: Budget) -> tuple[Stag
                     f"{value!r} differs from stage {first.name}'s {first.ppo.network[setting]!r}: every stage goes on with the networks of the one before",
                 )
     return tuple(stages)
+
+
+def _autocurriculum(stage_cfg: DictConfig, key: str) -> AutoCurriculum | None:
+    values = stage_cfg.get("autocurriculum")
+    return None if values is None else build(AutoCurriculum, values, f"{key}.autocurriculum")
 
 
 def _stage_dynamics(cfg: DictConfig, stage_cfg: DictConfig, key: str, episode_s: float) -> DynamicsRanges:

@@ -37,6 +37,11 @@ class StageProgress:
     stop_reason: str | None = None
     run_id: str | None = None
     spec_met_at: tuple[int, float] | None = None  # (stage timesteps, stage wall-clock s) of the first check that met the spec
+    # an automatic curriculum's difficulty now, and where it started and each change: (stage
+    # timesteps, new difficulty, the check's success that moved it; None at the start)
+    difficulty: float | None = None
+    difficulty_history: list[tuple[int, float, float | None]] = field(default_factory=list)
+    last_difficulty_check_at: int = 0
 
     @property
     def final_ecr(self) -> float | None:
@@ -70,6 +75,7 @@ class RunState:
         stages = []
         for s in data["stages"]:
             s["ecr_history"] = [tuple(p) for p in s["ecr_history"]]
+            s["difficulty_history"] = [tuple(p) for p in s.get("difficulty_history", [])]
             for key in ("best_score", "spec_met_at"):
                 if s.get(key) is not None:
                     s[key] = tuple(s[key])

@@ -128,6 +128,7 @@ class CurriculumRunner:
                 "attempts": s.attempt,
                 "spec_met_at_timesteps": None if s.spec_met_at is None else s.spec_met_at[0],
             }
+            | ({} if s.difficulty is None else {"difficulty": s.difficulty, "difficulty_history": s.difficulty_history})
             for s in state.stages
         ]
         summary = {
@@ -225,8 +226,11 @@ def write_ecr_figure(curriculum: str, state: RunState, path: Path) -> None:
     ecr = pd.DataFrame(
         [base | {"stage": s.name, "step": s.start_timesteps + t, "ecr": e} for s in state.stages for t, e in s.ecr_history]
     )
+    difficulty = pd.DataFrame(
+        [base | {"step": s.start_timesteps + t, "difficulty": d} for s in state.stages for t, d, _ in s.difficulty_history]
+    )
     if not ecr.empty:
-        ecr_figure(Collected(stages, pd.DataFrame(), ecr), path)
+        ecr_figure(Collected(stages, pd.DataFrame(), ecr, difficulty), path)
 
 
 def train(cfg: DictConfig, run_dir: Path, tags: dict[str, str] | None = None) -> dict[str, Any]:

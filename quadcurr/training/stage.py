@@ -26,12 +26,16 @@ from quadcurr.evaluation.metrics import trial_metrics
 from quadcurr.evaluation.rollout import draw_mismatch, fly
 from quadcurr.runfiles import BEST, CHECKPOINT, FINAL, POLICY_FILE
 from quadcurr.sim import make_simulator
+from quadcurr.task.domains import InitDomain
+from quadcurr.task.dynamics import DynamicsRanges
+from quadcurr.training.autocurriculum import start_distribution
 from quadcurr.training.curriculum import Stage, TrainPlan
 from quadcurr.training.monitor import RolloutMonitor
 from quadcurr.training.ppo import load_ppo, new_ppo, save_checkpoint
 from quadcurr.training.progress import StageProgress
 
 EVAL_SEED = 12345  # the spec checks fly the same starts at every check
+SPEC_CHECK_SECONDS = 8.0  # an automatic curriculum's checks when the stage has no spec rule (budget=smoke)
 
 
 def plateau_reached(history: list[tuple[int, float]], window: int, tolerance: float) -> bool:
@@ -43,16 +47,20 @@ def plateau_reached(history: list[tuple[int, float]], window: int, tolerance: fl
     return spread <= tolerance * abs(float(np.mean(recent)))
 
 
-def spec_success_rate(plan: TrainPlan, stage: Stage, policy: LearnedPolicy) -> dict[str, float]:
+def spec_success_rate(
+    plan: TrainPlan, stage: Stage, policy: LearnedPolicy, at: tuple[InitDomain, DynamicsRanges, int] | None = None
+) -> dict[str, float]:
     """Deterministic flights from the stage's domain, each with a perturbation from the
-    stage's dynamics (the same ones at every check), scored by the specification."""
+    stage's dynamics (the same ones at every check), scored by the specification; ``at``:
+    another (domain, dynamics, number of flights), for an automatic curriculum's checks."""
     rule = stage.stop.spec
-    assert rule is not None
-    sim = make_simulator(plan.vehicle, plan.sim, rule.trials)
-    starts = stage.domain.sample(np.random.default_rng(EVAL_SEED), rule.trials)
-    targets = np.tile(np.asarray(stage.task.target.as_array()), (rule.trials, 1))
-    mismatch = draw_mismatch(stage.dynamics, rule.trials, EVAL_SEED, plan.sim.physics_hz)
-    flights = fly(sim, policy, starts, targets, int(round(rule.seconds / plan.sim.dt)), mismatch=mismatch)
+    domain, dynamics, trials = at if at is not None else (stage.domain, stage.dynamics, rule.trials if rule else 0)
+    seconds = rule.seconds if rule is not None else SPEC_CHECK_SECONDS
+    sim = make_simulator(plan.vehicle, plan.sim, trials)
+    starts = domain.sample(np.random.default_rng(EVAL_SEED), trials)
+    targets = np.tile(np.asarray(stage.task.target.as_array()), (trials, 1))
+    mismatch = draw_mismatch(dynamics, trials, EVAL_SEED, plan.sim.physics_hz)
+    flights = fly(sim, policy, starts, targets, int(round(seconds / plan.sim.dt)), mismatch=mismatch)
     sim.close()
     results = trial_metrics(flights.t, flights.states, flights.targets)
     return {
@@ -84,6 +92,7 @@ class StageRun:
         self.record, self.stage_dir, self.first_policy = record, stage_dir, first_policy
         self.log_metrics, self.save_progress = log_metrics, save_progress
         self.model: Any = None
+        self.env: QuadVecEnv | None = None
         self._clock = 0.0
 
     # the stage ------------------------------------------------------------------------------
@@ -127,7 +136,9 @@ class StageRun:
         torch.set_num_threads(stage.ppo.torch_threads)
         # A distinct, reproducible stream per stage and attempt.
         seed = self.plan.run.seed * 1000 + self.index + 100 * (record.attempt - 1)
-        env = QuadVecEnv(stage.ppo.n_envs, self.plan.vehicle, self.plan.sim, stage.task, stage.domain, seed, stage.dynamics)
+        domain, dynamics = self._start_distribution()
+        env = QuadVecEnv(stage.ppo.n_envs, self.plan.vehicle, self.plan.sim, stage.task, domain, seed, dynamics)
+        self.env = env
         if (self.stage_dir / CHECKPOINT).exists():  # resuming this attempt
             self.model = load_ppo(self.stage_dir / CHECKPOINT, env, stage.ppo, seed)
         else:
@@ -178,11 +189,17 @@ class StageRun:
         if "ecr" in metrics:
             record.ecr_history.append((record.timesteps, metrics["ecr"]))
         success = None
-        if stop.spec is not None and record.timesteps - record.last_eval_at >= stop.spec.every:
+        auto = self.stage.auto
+        if auto is not None and self._difficulty < 1 and record.timesteps - record.last_difficulty_check_at >= auto.every:
+            record.last_difficulty_check_at = record.timesteps
+            metrics |= self._difficulty_check()
+        elif stop.spec is not None and self._difficulty == 1 and record.timesteps - record.last_eval_at >= stop.spec.every:
             record.last_eval_at = record.timesteps
             result = self._spec_check()
             success = result["eval/success_rate"]
             metrics |= result  # logged with this rollout's metrics
+            if auto is not None:
+                metrics |= self._move_difficulty(success)
         if record.timesteps >= stop.min_timesteps and record.stop_reason is None:
             if stop.plateau is not None and plateau_reached(record.ecr_history, stop.plateau.window, stop.plateau.tolerance):
                 record.stop_reason = "ecr_plateau"
@@ -193,6 +210,49 @@ class StageRun:
             record.last_checkpoint_at = record.timesteps
             self._save(CHECKPOINT)
         return record.stop_reason is None
+
+    # the automatic curriculum ---------------------------------------------------------------
+    @property
+    def _difficulty(self) -> float:
+        """1 for a stage without an automatic curriculum: its domain is the target."""
+        return 1.0 if self.record.difficulty is None else self.record.difficulty
+
+    def _start_distribution(self) -> tuple[InitDomain, DynamicsRanges]:
+        stage, auto = self.stage, self.stage.auto
+        if auto is None:
+            return stage.domain, stage.dynamics
+        if self.record.difficulty is None:
+            self.record.difficulty = auto.start
+            self.record.difficulty_history.append((self.record.timesteps, auto.start, None))
+        return start_distribution(stage.domain, stage.dynamics, self.record.difficulty)
+
+    def _difficulty_check(self) -> dict[str, float]:
+        """Fly the current policy from the current (scaled) domain; move the difficulty."""
+        auto = self.stage.auto
+        assert auto is not None
+        domain, dynamics = self._start_distribution()
+        policy = policy_from_state_dict(self.model.policy.state_dict(), self.plan.policy_header(self.stage))
+        result = spec_success_rate(self.plan, self.stage, policy, (domain, dynamics, auto.trials))
+        return self._move_difficulty(result["eval/success_rate"])
+
+    def _move_difficulty(self, success: float) -> dict[str, float]:
+        """Apply the rule to a check's ``success``; a change applies to the next episodes, is
+        recorded with the success that caused it, and is saved with a checkpoint at once, so a
+        resumed run goes on from the same schedule. Returns the metrics to log."""
+        auto, record = self.stage.auto, self.record
+        assert auto is not None and self.env is not None
+        before = self._difficulty
+        after = auto.next_difficulty(before, success)
+        if after != before:
+            record.difficulty = after
+            record.difficulty_history.append((record.timesteps, after, success))
+            self.env.task.set_start_distribution(*self._start_distribution())
+            record.last_checkpoint_at = record.timesteps
+            self._save(CHECKPOINT)
+            print(
+                f"stage {self.stage.name}: difficulty {before:.2f} -> {after:.2f} ({success:.1%} met the spec)", file=sys.stderr
+            )
+        return {"difficulty": after, "difficulty/check_success": success}
 
     def _spec_check(self) -> dict[str, float]:
         """Score the current policy on the stage's spec check; with keep-best, a new best is

@@ -1,0 +1,20 @@
+# An automatic curriculum (not in the paper, whose future work it is): one stage whose start
+# domain grows by itself from hover at the target to Ω3 (the target domain, with the stage's
+# `dynamics` spread if any), raised when the spec success on the current domain passes
+# `raise_at` and lowered when it collapses (quadcurr/training/autocurriculum.py). No
+# intermediate domains or stage caps; the budget's spec check decides the stop at full
+# difficulty. Every change of difficulty: MLflow metric `difficulty` of the stage run.
+defaults:
+  - /stage@stages.auto: omega3_velocity
+name: auto
+stages:
+  auto:
+    autocurriculum:
+      start: 0.0          # every start at the target, level and at rest
+      step: 0.1
+      raise_at: 0.9       # of the check's flights meeting the spec
+      lower_at: 0.5
+      every: 100_000      # samples between checks below full difficulty
+      trials: 256
+    stop:
+      max_timesteps: 30_000_000  # the whole curriculum's cap

@@ -1,0 +1,52 @@
+"""An automatic curriculum: one stage whose start distribution grows by itself from hover at
+the target to the target domain, driven by measured success on the spec.
+
+A difficulty d ∈ [0, 1] scales the stage's (target) domain towards rest at its centre —
+position region, attitude and velocity ranges × d (:meth:`InitDomain.scaled`) — and the spread
+of its model mismatch × d. Every ``every`` samples the policy flies ``trials`` deterministic
+starts from the *current* domain and is scored by the spec: at or above ``raise_at`` of them
+meeting it, d rises by ``step``; below ``lower_at`` (a collapse) it falls back by ``step``.
+At d = 1 the stage's own spec check (the budget's 1024 flights) takes over, as for any stage:
+it stops the stage when met, and a collapse there lowers d again. Nothing else is hand-set:
+no intermediate domains, no per-stage caps.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+from quadcurr.configtools import check
+from quadcurr.task.domains import InitDomain
+from quadcurr.task.dynamics import DynamicsRanges
+
+
+@dataclass(frozen=True)
+class AutoCurriculum:
+    start: float = 0.0  # the difficulty training begins at (0: every start at the target, at rest)
+    step: float = 0.1
+    raise_at: float = 0.9  # success on the current domain that raises the difficulty
+    lower_at: float = 0.5  # below this it falls back
+    every: int = 100_000  # samples between checks below full difficulty
+    trials: int = 256  # flights per check below full difficulty
+
+    def __post_init__(self) -> None:
+        check(0 <= self.start <= 1, "start", f"must lie in [0, 1], got {self.start}")
+        check(0 < self.step <= 1, "step", f"must lie in (0, 1], got {self.step}")
+        check(0 < self.raise_at <= 1, "raise_at", f"must lie in (0, 1], got {self.raise_at}")
+        check(0 <= self.lower_at < self.raise_at, "lower_at", f"must lie in [0, raise_at = {self.raise_at}), got {self.lower_at}")
+        check(self.every > 0, "every", f"must be positive, got {self.every}")
+        check(self.trials > 0, "trials", f"must be positive, got {self.trials}")
+
+    def next_difficulty(self, difficulty: float, success: float) -> float:
+        """The difficulty after a check at ``difficulty`` that met the spec in ``success``."""
+        if success >= self.raise_at:
+            return min(1.0, round(difficulty + self.step, 9))
+        if success < self.lower_at:
+            return max(0.0, round(difficulty - self.step, 9))
+        return difficulty
+
+
+def start_distribution(domain: InitDomain, dynamics: DynamicsRanges, difficulty: float) -> tuple[InitDomain, DynamicsRanges]:
+    """The target ``domain`` and ``dynamics`` at ``difficulty``."""
+    return domain.scaled(difficulty), dataclasses.replace(dynamics, spread=dynamics.spread * difficulty)
