@@ -77,9 +77,10 @@ class RecordedStudyStorage(InMemoryStorage):
         os.replace(tmp, self.path)
 
 
-def read_trials(path: Path, study_name: str | None = None) -> list[dict[str, Any]]:
+def read_trials(path: Path | str, study_name: str | None = None) -> list[dict[str, Any]]:
     """The trials of ``study_name`` (or of the file's only study) as plain records:
     number, state, params, value (None if it has none, "inf" for +inf), datetime_start/complete."""
+    path = Path(path)
     studies = _read(path)
     if study_name is None:
         if len(studies) != 1:

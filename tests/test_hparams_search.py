@@ -48,7 +48,7 @@ def search(tmp_path: Path, n_trials: int) -> subprocess.CompletedProcess:
 def test_a_smoke_search_trains_every_trial_on_three_seeds_and_records_the_study(tmp_path: Path) -> None:
     result = search(tmp_path, n_trials=3)
     assert result.returncode == 0, result.stderr[-3000:]
-    trials = read_trials(tmp_path / "study.json")
+    trials = read_trials(str(tmp_path / "study.json"))  # a path as text, as the README reads it
     assert [t["number"] for t in trials] == [0, 1, 2]
     assert {t["state"] for t in trials} == {"COMPLETE"}
     assert all(set(t["params"]) == SEARCH_SPACE for t in trials)
@@ -128,3 +128,15 @@ def test_the_objective_over_seeds_is_the_median_and_never_is_worst() -> None:
     assert trial_value([4e6, math.inf, math.inf]) == math.inf  # most failing does
     with pytest.raises(ValueError, match="no final evaluation"):
         run_value({"time_to_spec": None}, "final_success")
+
+
+def test_a_trial_stops_training_seeds_once_its_median_is_never() -> None:
+    from quadcurr.training.objective import median_is_never
+
+    assert not median_is_never([math.inf], seeds=3)
+    assert median_is_never([math.inf, math.inf], seeds=3)
+    assert trial_value([math.inf, math.inf, math.inf]) == math.inf  # what the skipped seed is counted as
+    assert median_is_never([math.inf, math.inf], seeds=4)  # (b + inf) / 2 for any b
+    assert trial_value([1e6, 2e6, math.inf, math.inf]) == math.inf
+    assert not median_is_never([math.inf, 5e6], seeds=4)
+    assert not median_is_never([0.0, 0.0], seeds=3)  # final_success never counts as never

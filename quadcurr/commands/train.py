@@ -8,6 +8,7 @@ per seed, each seed a run of its own in ``seed<k>/``, and returns the median.
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import hydra
@@ -38,7 +39,7 @@ def _train(cfg: DictConfig) -> float:
 
 def _train_objective(cfg: DictConfig, out: Path, tags: dict[str, str]) -> float:
     from quadcurr.training.curriculum import load_plan
-    from quadcurr.training.objective import as_json_number, run_value, trial_value
+    from quadcurr.training.objective import as_json_number, median_is_never, run_value, trial_value
     from quadcurr.training.runner import train
 
     objective = load_plan(cfg).objective  # the whole config is checked before any seed trains
@@ -56,7 +57,10 @@ def _train_objective(cfg: DictConfig, out: Path, tags: dict[str, str]) -> float:
         summary = train(cfg, out / f"seed{seed}", tags | {"seed": str(seed)})
         values[seed] = run_value(summary, objective.metric)
         print(f"seed {seed}: {objective.metric} {values[seed]}")
-    value = trial_value(values.values())
+        if median_is_never(values.values(), len(objective.seeds)):
+            print(f"the median is +inf whatever the rest give: seeds {objective.seeds[len(values) :]} skipped")
+            break
+    value = trial_value(list(values.values()) + [math.inf] * (len(objective.seeds) - len(values)))
     record = {
         "metric": objective.metric,
         "value": as_json_number(value),

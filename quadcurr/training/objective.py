@@ -53,6 +53,13 @@ def trial_value(values: Iterable[float]) -> float:
     return float(np.median(np.asarray(list(values), dtype=float)))
 
 
+def median_is_never(values: Iterable[float], seeds: int) -> bool:
+    """Whether the median over ``seeds`` is +inf already, whatever the seeds not run yet give
+    (a search need not train them): the middle value — for an even number the upper of the
+    two middle ones — is +inf once half the seeds, rounded up, never met the spec."""
+    return sum(math.isinf(v) and v > 0 for v in values) >= math.ceil(seeds / 2)
+
+
 def as_json_number(value: float) -> float | None:
     """JSON has no infinity: a run that never met the spec is written as null."""
     return None if math.isinf(value) else value
