@@ -126,6 +126,8 @@ def test_a_kill_midway_through_the_schedule_resumes_onto_the_same_schedule(compo
         ("curriculum.stages.auto.autocurriculum.start=1.5", "curriculum.stages.auto.autocurriculum.start"),
         ("+curriculum.stages.auto.autocurriculum.speed=2", "curriculum.stages.auto.autocurriculum.speed"),
         ("+curriculum.stages.auto.stop.attempts=2", "curriculum.stages.auto.stop.attempts"),
+        ("curriculum.stages.auto.autocurriculum.grow=[wind]", "curriculum.stages.auto.autocurriculum.grow"),
+        ("curriculum.stages.auto.autocurriculum.grow=[]", "curriculum.stages.auto.autocurriculum.grow"),
     ],
 )
 def test_bad_autocurriculum_settings_fail_by_name(composer, tmp_path: Path, override: str, key: str) -> None:
@@ -166,5 +168,12 @@ def test_a_scaled_domain_shrinks_every_range_towards_rest_at_its_centre() -> Non
     assert half.position.contains(starts[:, :3]).all()
     assert np.abs(starts[:, 3:5]).max() <= np.radians(7.5) and np.abs(starts[:, 6:]).max() <= 0.5
     assert np.abs(starts[:, 3:5]).max() > np.radians(7.0)  # the ranges are filled, not collapsed
+    moving = omega3.scaled(0.5, ("attitude", "velocity"))  # position and yaw start at full range
+    assert (moving.position, moving.yaw_deg, moving.roll_deg, moving.linear_velocity) == (
+        omega3.position,
+        (-180.0, 180.0),
+        (-7.5, 7.5),
+        (-0.5, 0.5),
+    )
     rest = omega3.scaled(0.0).sample(np.random.default_rng(0), 10)
     assert np.array_equal(rest, np.tile([0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0], (10, 1)))

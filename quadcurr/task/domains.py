@@ -14,6 +14,8 @@ import numpy as np
 
 from quadcurr.configtools import check
 
+DOMAIN_PARTS = ("position", "attitude", "yaw", "velocity")  # what an automatic curriculum can grow
+
 
 def _check_range(bounds: tuple[float, float], field: str) -> None:
     check(bounds[0] <= bounds[1], field, f"min must not exceed max, got [{bounds[0]}, {bounds[1]}]")
@@ -95,20 +97,21 @@ class InitDomain:
             lo, hi = getattr(self, name)
             check(lo > -90 and hi < 90, name, f"must lie within (-90, 90) degrees, got [{lo}, {hi}]")
 
-    def scaled(self, fraction: float) -> InitDomain:
-        """The domain shrunk towards rest at its centre by ``fraction`` in [0, 1]: every range
-        and the position region × ``fraction`` (0: all starts at the centre, level, at rest)."""
+    def scaled(self, fraction: float, parts: tuple[str, ...] = DOMAIN_PARTS) -> InitDomain:
+        """The domain shrunk towards rest at its centre by ``fraction`` in [0, 1]: the ranges of
+        ``parts`` (and the position region) × ``fraction``, the others as they are (0 and every
+        part: all starts at the centre, level, at rest)."""
 
-        def shrink(bounds: tuple[float, float]) -> tuple[float, float]:
-            return (bounds[0] * fraction, bounds[1] * fraction)
+        def shrink(bounds: tuple[float, float], part: str) -> tuple[float, float]:
+            return (bounds[0] * fraction, bounds[1] * fraction) if part in parts else bounds
 
         return InitDomain(
-            self.position.scaled(fraction),
-            shrink(self.roll_deg),
-            shrink(self.pitch_deg),
-            shrink(self.yaw_deg),
-            shrink(self.linear_velocity),
-            shrink(self.angular_velocity),
+            self.position.scaled(fraction) if "position" in parts else self.position,
+            shrink(self.roll_deg, "attitude"),
+            shrink(self.pitch_deg, "attitude"),
+            shrink(self.yaw_deg, "yaw"),
+            shrink(self.linear_velocity, "velocity"),
+            shrink(self.angular_velocity, "velocity"),
         )
 
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:

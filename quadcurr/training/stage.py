@@ -224,7 +224,7 @@ class StageRun:
         if self.record.difficulty is None:
             self.record.difficulty = auto.start
             self.record.difficulty_history.append((self.record.timesteps, auto.start, None))
-        return start_distribution(stage.domain, stage.dynamics, self.record.difficulty)
+        return start_distribution(auto, stage.domain, stage.dynamics, self.record.difficulty)
 
     def _difficulty_check(self) -> dict[str, float]:
         """Fly the current policy from the current (scaled) domain; move the difficulty."""
