@@ -6,14 +6,13 @@ from __future__ import annotations
 import json
 import math
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import optuna
 import pytest
 import yaml
-from mlflow.tracking import MlflowClient
+from sweep_runs import parent_runs, smoke_sweep
 
 from quadcurr.study import RecordedStudyStorage, read_trials
 from quadcurr.training.objective import run_value, trial_value
@@ -22,26 +21,12 @@ SEARCH_SPACE = {"ppo.n_epochs", "ppo.learning_rate", "ppo.ent_coef", "ppo.clip_r
 
 
 def search(tmp_path: Path, n_trials: int) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "quadcurr.cli",
-            "train",
-            "-m",
-            "hparams_search=ppo_fast_at_budget",
-            "budget=smoke",
-            "ppo.batch_size=1024",  # fixed: the smoke budget's rollout holds 2048 samples
-            "progress=false",
-            f"hydra.sweeper.n_trials={n_trials}",
-            f"hydra.sweeper.storage.path={tmp_path}/study.json",
-            f"mlflow.tracking_uri=sqlite:///{tmp_path}/mlflow.db",
-            f"hydra.sweep.dir={tmp_path}/sweep",
-        ],
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-        timeout=900,
+    return smoke_sweep(
+        tmp_path,
+        "hparams_search=ppo_fast_at_budget",
+        "ppo.batch_size=1024",  # fixed: the smoke budget's rollout holds 2048 samples
+        f"hydra.sweeper.n_trials={n_trials}",
+        f"hydra.sweeper.storage.path={tmp_path}/study.json",
     )
 
 
@@ -54,12 +39,7 @@ def test_a_smoke_search_trains_every_trial_on_three_seeds_and_records_the_study(
     assert all(set(t["params"]) == SEARCH_SPACE for t in trials)
     assert len({t["params"]["ppo.learning_rate"] for t in trials}) == 3  # the sampler proposed, not one fixed setting
 
-    client = MlflowClient(f"sqlite:///{tmp_path}/mlflow.db")
-    parents = [
-        r
-        for r in client.search_runs([client.get_experiment_by_name("quadcurr").experiment_id])
-        if "mlflow.parentRunId" not in r.data.tags
-    ]
+    parents = parent_runs(tmp_path)
     assert sorted((r.data.tags["trial"], r.data.tags["seed"]) for r in parents) == [
         (str(t), str(s)) for t in range(3) for s in range(3)
     ]

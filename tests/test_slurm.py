@@ -8,13 +8,12 @@ import json
 import os
 import re
 import subprocess
-import sys
 from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from mlflow.tracking import MlflowClient
 from slurm_cluster import PARTITION, local_cluster, missing_binaries
+from sweep_runs import parent_runs, smoke_sweep
 
 pytestmark = [
     pytest.mark.slurm,
@@ -30,36 +29,16 @@ def cluster(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, str]
 
 
 def slurm_sweep(tmp_path: Path, env: dict[str, str], *overrides: str) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "quadcurr.cli",
-            "train",
-            "-m",
-            "hydra/launcher=slurm",
-            f"hydra.launcher.partition={PARTITION}",
-            "hydra.launcher.cpus_per_task=1",
-            "hydra.launcher.timeout_min=10",
-            "hydra.launcher.mem_gb=null",
-            "budget=smoke",
-            "progress=false",
-            f"mlflow.tracking_uri=sqlite:///{tmp_path}/mlflow.db",
-            f"hydra.sweep.dir={tmp_path}/sweep",
-            *overrides,
-        ],
-        cwd=tmp_path,
+    return smoke_sweep(
+        tmp_path,
+        "hydra/launcher=slurm",
+        f"hydra.launcher.partition={PARTITION}",
+        "hydra.launcher.cpus_per_task=1",
+        "hydra.launcher.timeout_min=10",
+        "hydra.launcher.mem_gb=null",
+        *overrides,
         env=env,
-        capture_output=True,
-        text=True,
-        timeout=900,
     )
-
-
-def parent_runs(tmp_path: Path) -> list:
-    client = MlflowClient(f"sqlite:///{tmp_path}/mlflow.db")
-    runs = client.search_runs([client.get_experiment_by_name("quadcurr").experiment_id])
-    return [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
 
 
 def test_a_sweep_runs_as_slurm_jobs_and_reports_to_mlflow(cluster: dict[str, str], tmp_path: Path) -> None:

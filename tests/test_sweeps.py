@@ -2,38 +2,16 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
-from mlflow.tracking import MlflowClient
+from sweep_runs import parent_runs, smoke_sweep
 
 
 def sweep(tmp_path: Path, launcher: str) -> list:
-    result = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "quadcurr.cli",
-            "train",
-            "-m",
-            "curriculum=one_stage,skip_omega2",
-            "budget=smoke",
-            "progress=false",
-            f"hydra/launcher={launcher}",
-            f"mlflow.tracking_uri=sqlite:///{tmp_path}/mlflow.db",
-            f"hydra.sweep.dir={tmp_path}/sweep",
-        ],
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
+    result = smoke_sweep(tmp_path, "curriculum=one_stage,skip_omega2", f"hydra/launcher={launcher}")
     assert result.returncode == 0, result.stderr[-3000:]
-    client = MlflowClient(f"sqlite:///{tmp_path}/mlflow.db")
-    runs = client.search_runs([client.get_experiment_by_name("quadcurr").experiment_id])
-    return [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
+    return parent_runs(tmp_path)
 
 
 def test_joblib_sweep_runs_jobs_in_parallel_processes(tmp_path: Path) -> None:

@@ -65,6 +65,7 @@ def _train_objective(cfg: DictConfig, out: Path, tags: dict[str, str]) -> float:
         "metric": objective.metric,
         "value": as_json_number(value),
         "seeds": {str(s): as_json_number(v) for s, v in values.items()},
+        "skipped": list(objective.seeds[len(values) :]),  # counted as never: the median was decided
     }
     (out / OBJECTIVE_FILE).write_text(json.dumps(record, indent=2))
     print(f"done: {objective.metric} median {value} over seeds {list(objective.seeds)}")
