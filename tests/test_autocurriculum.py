@@ -126,14 +126,30 @@ def test_a_kill_midway_through_the_schedule_resumes_onto_the_same_schedule(compo
         ("curriculum.stages.auto.autocurriculum.start=1.5", "curriculum.stages.auto.autocurriculum.start"),
         ("+curriculum.stages.auto.autocurriculum.speed=2", "curriculum.stages.auto.autocurriculum.speed"),
         ("+curriculum.stages.auto.stop.attempts=2", "curriculum.stages.auto.stop.attempts"),
-        ("curriculum.stages.auto.autocurriculum.grow=[wind]", "curriculum.stages.auto.autocurriculum.grow"),
-        ("curriculum.stages.auto.autocurriculum.grow=[]", "curriculum.stages.auto.autocurriculum.grow"),
+        ("curriculum.stages.auto.autocurriculum.phases=[[wind]]", "curriculum.stages.auto.autocurriculum.phases"),
+        ("curriculum.stages.auto.autocurriculum.phases=[[]]", "curriculum.stages.auto.autocurriculum.phases"),
+        ("curriculum.stages.auto.autocurriculum.phases=[[yaw],[yaw]]", "curriculum.stages.auto.autocurriculum.phases"),
     ],
 )
 def test_bad_autocurriculum_settings_fail_by_name(composer, tmp_path: Path, override: str, key: str) -> None:
     with pytest.raises(ConfigError) as info:
         load_plan(auto_cfg(composer, tmp_path, override))
     assert info.value.key == key
+
+
+def test_phases_grow_one_group_of_the_domain_after_the_other(composer, tmp_path: Path) -> None:
+    from quadcurr.training.autocurriculum import start_distribution
+
+    stage = load_plan(
+        auto_cfg(composer, tmp_path, "curriculum.stages.auto.autocurriculum.phases=[[position,yaw],[attitude,velocity]]")
+    ).stages[0]
+    assert stage.auto is not None
+    quarter, _ = start_distribution(stage.auto, stage.domain, stage.dynamics, 0.25)
+    assert quarter == stage.domain.scaled(0.5, ("position", "yaw")).scaled(0.0, ("attitude", "velocity"))
+    three_quarters, _ = start_distribution(stage.auto, stage.domain, stage.dynamics, 0.75)
+    assert three_quarters.position == stage.domain.position and three_quarters.yaw_deg == (-180.0, 180.0)
+    assert three_quarters.roll_deg == (-7.5, 7.5) and three_quarters.linear_velocity == (-0.5, 0.5)
+    assert start_distribution(stage.auto, stage.domain, stage.dynamics, 1.0)[0] == stage.domain
 
 
 def test_the_rule_moves_by_one_step_within_zero_and_one() -> None:

@@ -16,6 +16,6 @@ stages:
       lower_at: 0.5
       every: 100_000      # samples between checks below full difficulty
       trials: 256
-      grow: [position, attitude, yaw, velocity]  # what the difficulty scales; the rest start full
+      phases: [[position, attitude, yaw, velocity]]  # what grows, group after group; the rest start full
     stop:
       max_timesteps: 30_000_000  # the whole curriculum's cap

@@ -3,8 +3,9 @@ the target to the target domain, driven by measured success on the spec.
 
 A difficulty d ∈ [0, 1] scales the stage's (target) domain towards rest at its centre —
 position region, attitude and velocity ranges × d (:meth:`InitDomain.scaled`) — and the spread
-of its model mismatch × d (``grow`` names the parts that grow; the others start at the
-target's full range). Every ``every`` samples the policy flies ``trials`` deterministic
+of its model mismatch × d; ``phases`` can grow the parts one group after the other (say
+positions and yaws first, attitudes and velocities second, the order of Ω2 → Ω3), and a part
+in no group starts at the target's full range. Every ``every`` samples the policy flies ``trials`` deterministic
 starts from the *current* domain and is scored by the spec: at or above ``raise_at`` of them
 meeting it, d rises by ``step``; below ``lower_at`` (a collapse) it falls back by ``step``.
 At d = 1 the stage's own spec check (the budget's 1024 flights) takes over, as for any stage:
@@ -30,7 +31,9 @@ class AutoCurriculum:
     lower_at: float = 0.5  # below this it falls back
     every: int = 100_000  # samples between checks below full difficulty
     trials: int = 256  # flights per check below full difficulty
-    grow: tuple[str, ...] = DOMAIN_PARTS  # the parts of the domain the difficulty scales; the rest start full
+    # the parts of the domain the difficulty grows, one group after the other: with K groups,
+    # group k grows over d in [k/K, (k+1)/K]; a part in no group starts at full range
+    phases: tuple[tuple[str, ...], ...] = (DOMAIN_PARTS,)
 
     def __post_init__(self) -> None:
         check(0 <= self.start <= 1, "start", f"must lie in [0, 1], got {self.start}")
@@ -39,8 +42,12 @@ class AutoCurriculum:
         check(0 <= self.lower_at < self.raise_at, "lower_at", f"must lie in [0, raise_at = {self.raise_at}), got {self.lower_at}")
         check(self.every > 0, "every", f"must be positive, got {self.every}")
         check(self.trials > 0, "trials", f"must be positive, got {self.trials}")
-        unknown = sorted(set(self.grow) - set(DOMAIN_PARTS))
-        check(not unknown and len(self.grow) > 0, "grow", f"must name some of {', '.join(DOMAIN_PARTS)}, got {list(self.grow)}")
+        named = [part for phase in self.phases for part in phase]
+        check(
+            len(self.phases) > 0 and all(self.phases) and set(named) <= set(DOMAIN_PARTS) and len(set(named)) == len(named),
+            "phases",
+            f"must be groups naming each of {', '.join(DOMAIN_PARTS)} at most once, got {[list(p) for p in self.phases]}",
+        )
 
     def next_difficulty(self, difficulty: float, success: float) -> float:
         """The difficulty after a check at ``difficulty`` that met the spec in ``success``."""
@@ -54,5 +61,9 @@ class AutoCurriculum:
 def start_distribution(
     auto: AutoCurriculum, domain: InitDomain, dynamics: DynamicsRanges, difficulty: float
 ) -> tuple[InitDomain, DynamicsRanges]:
-    """The target ``domain`` and ``dynamics`` at ``difficulty``."""
-    return domain.scaled(difficulty, auto.grow), dataclasses.replace(dynamics, spread=dynamics.spread * difficulty)
+    """The target ``domain`` and ``dynamics`` at ``difficulty`` (the mismatch spread grows
+    over the whole range)."""
+    count = len(auto.phases)
+    for k, parts in enumerate(auto.phases):
+        domain = domain.scaled(min(1.0, max(0.0, difficulty * count - k)), parts)
+    return domain, dataclasses.replace(dynamics, spread=dynamics.spread * difficulty)
