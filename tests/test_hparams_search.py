@@ -6,10 +6,12 @@ from __future__ import annotations
 import json
 import math
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 import optuna
+import pandas as pd
 import pytest
 import yaml
 from sweep_runs import parent_runs, smoke_sweep
@@ -55,6 +57,28 @@ def test_a_smoke_search_trains_every_trial_on_three_seeds_and_records_the_study(
         assert record["value"] == trial["value"] == float(np.median(list(record["seeds"].values())))
     best = yaml.safe_load((tmp_path / "sweep" / "optimization_results.yaml").read_text())
     assert best["best_value"] == max(t["value"] for t in trials)
+
+    # quadcurr compare tabulates the search a row per trial, each over its three seeds
+    compared = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "quadcurr.cli",
+            "compare",
+            "sweep=sweep",
+            "group_by=trial",
+            f"mlflow.tracking_uri=sqlite:///{tmp_path}/mlflow.db",
+            f"hydra.run.dir={tmp_path}/compare",
+        ],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert compared.returncode == 0, compared.stderr[-3000:]
+    per_trial = pd.read_csv(tmp_path / "compare" / "time_to_spec.csv")
+    assert per_trial["curriculum"].tolist() == ["three_stage trial 0", "three_stage trial 1", "three_stage trial 2"]
+    assert per_trial["seeds"].tolist() == [3, 3, 3]
 
     # the same command again goes on with the recorded study
     result = search(tmp_path, n_trials=1)

@@ -1,12 +1,14 @@
 """Training runs as tables: one row per (run, stage), and each stage's ECR curve.
 
-A training run is an MLflow parent run tagged ``curriculum`` and ``seed`` with one child run
+A training run is an MLflow parent run tagged ``curriculum`` and ``seed`` (and ``sweep``,
+``trial`` in a sweep) with one child run
 per stage (``stage``, ``stage_index``); evaluation runs (tag ``kind=evaluation``) are skipped.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Literal
 
 import pandas as pd
 
@@ -18,6 +20,9 @@ class RunFilter:
     curricula: tuple[str, ...] = ()  # empty: all
     filter: str | None = None  # any extra MLflow search filter, e.g. "tags.seed = '1'"
     finished_only: bool = True
+    # the rows of the tables: one per curriculum, or one per sweep trial (an Optuna search's
+    # settings, each over its seeds), labelled "<curriculum> trial <k>"
+    group_by: Literal["curriculum", "trial"] = "curriculum"
 
 
 @dataclass
@@ -64,7 +69,8 @@ def collect(client, f: RunFilter) -> Collected:  # type: ignore[no-untyped-def]
     stage_rows, run_rows, ecr_rows, difficulty_rows = [], [], [], []
     for parent in parents:
         tags = parent.data.tags
-        base = {"run_id": parent.info.run_id, "curriculum": tags["curriculum"], "seed": int(tags.get("seed", -1))}
+        label = tags["curriculum"] if f.group_by == "curriculum" else f"{tags['curriculum']} trial {tags.get('trial', '?')}"
+        base = {"run_id": parent.info.run_id, "curriculum": label, "seed": int(tags.get("seed", -1))}
         run_rows.append(
             base
             | {
