@@ -54,7 +54,10 @@ def spec_success_rate(
     stage's dynamics (the same ones at every check), scored by the specification; ``at``:
     another (domain, dynamics, number of flights), for an automatic curriculum's checks."""
     rule = stage.stop.spec
-    domain, dynamics, trials = at if at is not None else (stage.domain, stage.dynamics, rule.trials if rule else 0)
+    if at is None:
+        assert rule is not None, "a stage without a spec rule has no spec check"
+        at = (stage.domain, stage.dynamics, rule.trials)
+    domain, dynamics, trials = at
     seconds = rule.seconds if rule is not None else SPEC_CHECK_SECONDS
     sim = make_simulator(plan.vehicle, plan.sim, trials)
     starts = domain.sample(np.random.default_rng(EVAL_SEED), trials)
