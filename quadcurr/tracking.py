@@ -28,6 +28,11 @@ class TrackingSettings:
     enabled: bool = True
 
 
+def error_tag(exc: BaseException) -> str:
+    """The ``error`` tag of a failed run: the exception's type and message (MLflow caps tags)."""
+    return f"{type(exc).__name__}: {exc}"[:5000]
+
+
 def flatten(values: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     """Nested mapping -> {"a.b.c": value}, lists kept as their string form."""
     flat: dict[str, Any] = {}

@@ -415,3 +415,5 @@ def test_a_run_that_fails_midway_is_failed_in_mlflow_not_left_running(composer, 
     runs = mlflow_runs(tmp_path)
     assert len(runs) == 2  # the parent and the stage that failed
     assert {r.info.status for r in runs} == {"FAILED"}
+    parent = next(r for r in runs if "mlflow.parentRunId" not in r.data.tags)
+    assert parent.data.tags["error"] == "OSError: No space left on device"

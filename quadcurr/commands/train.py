@@ -76,15 +76,13 @@ def _record_failed_job(cfg: DictConfig, tags: dict[str, str], exc: Exception) ->
     """A sweep job that failed before its runs existed (a bad override, say) still shows in
     MLflow, as a failed run with the error, so no job of a sweep is lost."""
     from quadcurr.configtools import build
-    from quadcurr.tracking import Tracker, TrackingSettings
+    from quadcurr.tracking import Tracker, TrackingSettings, error_tag
 
     try:
         tracker = Tracker(build(TrackingSettings, cfg.get("mlflow"), "mlflow"))
     except ConfigError:
         return
-    run = tracker.start(
-        f"{tags['curriculum']}_seed{tags['seed']}_failed", tags | {"error": f"{type(exc).__name__}: {exc}"[:5000]}
-    )
+    run = tracker.start(f"{tags['curriculum']}_seed{tags['seed']}_failed", tags | {"error": error_tag(exc)})
     tracker.finish(run, "FAILED")
 
 

@@ -33,7 +33,7 @@ from quadcurr.runfiles import (
     relative_to_run,
     stage_folder,
 )
-from quadcurr.tracking import Tracker
+from quadcurr.tracking import Tracker, error_tag
 from quadcurr.training.curriculum import TrainPlan, load_plan
 from quadcurr.training.progress import RunState, StageProgress, write_atomic
 from quadcurr.training.stage import StageRun
@@ -55,8 +55,10 @@ class CurriculumRunner:
             self._close_unfinished(state, "KILLED")
             print(f"\ninterrupted; continue with  quadcurr train resume={self.run_dir}", file=sys.stderr)
             raise SystemExit(130) from None
-        except Exception:
-            # a job that fails (on a cluster node, say) shows as failed in MLflow, not as running forever
+        except Exception as exc:
+            # a job that fails (on a cluster node, say) shows as failed in MLflow, with its
+            # error, not as running forever
+            self.tracker.tag(state.parent_run_id, "error", error_tag(exc))
             self._close_unfinished(state, "FAILED")
             raise
 
