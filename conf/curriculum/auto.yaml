@@ -17,5 +17,7 @@ stages:
       every: 100_000      # samples between checks below full difficulty
       trials: 256
       phases: [[position, attitude, yaw, velocity]]  # what grows, group after group; the rest start full
+    task:
+      out_of_bounds: truncate  # measured: with terminate 78 / 83 % of the check, with truncate 97 / 92 % (docs/auto-curriculum-2026-12-15.md)
     stop:
       max_timesteps: 30_000_000  # the whole curriculum's cap
