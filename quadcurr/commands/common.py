@@ -16,13 +16,14 @@ def run_reporting_errors(command: Callable[[Any], Any], cfg: Any) -> Any:
     try:
         return command(cfg)
     except (ConfigError, PolicyLoadError, ControllerInputError, ExportError) as exc:
-        if _in_sweep():
+        if in_sweep():
             raise  # Hydra records the job as failed and the sweep reports it; an exit would lose it
         print(f"quadcurr: {exc}", file=sys.stderr)
         raise SystemExit(2) from None
 
 
-def _in_sweep() -> bool:
+def in_sweep() -> bool:
+    """Whether this runs as one job of a Hydra multirun (``-m``)."""
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
 

@@ -13,10 +13,9 @@ from pathlib import Path
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
-from hydra.types import RunMode
 from omegaconf import DictConfig
 
-from quadcurr.commands.common import CONFIG_PATH, run_reporting_errors
+from quadcurr.commands.common import CONFIG_PATH, in_sweep, run_reporting_errors
 from quadcurr.errors import ConfigError
 from quadcurr.runfiles import PROGRESS_FILE
 
@@ -27,12 +26,13 @@ def _train(cfg: DictConfig) -> float:
     hydra_cfg = HydraConfig.get()
     out = Path(hydra_cfg.runtime.output_dir)
     tags = {"curriculum": str(cfg.curriculum.name), "seed": str(cfg.seed)}
-    if hydra_cfg.mode == RunMode.MULTIRUN:
+    sweep = in_sweep()
+    if sweep:
         tags |= {"sweep": Path(hydra_cfg.sweep.dir).name, "trial": str(hydra_cfg.job.num)}
     try:
         return _train_objective(cfg, out, tags)
     except Exception as exc:
-        if hydra_cfg.mode == RunMode.MULTIRUN and not any(out.rglob(PROGRESS_FILE)):
+        if sweep and not any(out.rglob(PROGRESS_FILE)):
             _record_failed_job(cfg, tags, exc)
         raise
 

@@ -30,9 +30,8 @@ class Collected:
     stages: pd.DataFrame  # run_id, curriculum, seed, stage_index, stage, timesteps, wall_clock_s, final_ecr, end_step
     runs: pd.DataFrame  # run_id, curriculum, seed, sweep, robust_success_rate, samples_to_spec, wall_clock_to_spec_s
     ecr: pd.DataFrame  # run_id, curriculum, seed, stage, step (cumulative samples), ecr
-    difficulty: pd.DataFrame = field(
-        default_factory=pd.DataFrame
-    )  # run_id, curriculum, seed, step, difficulty (automatic curricula)
+    # run_id, curriculum, seed, step, difficulty (automatic curricula only)
+    difficulty: pd.DataFrame = field(default_factory=pd.DataFrame)
 
 
 def _search_filter(f: RunFilter) -> str:

@@ -22,8 +22,6 @@ import numpy as np
 
 from quadcurr.configtools import check
 
-METRICS = ("samples_to_spec", "final_success")
-
 
 @dataclass(frozen=True)
 class ObjectiveSettings:
@@ -31,7 +29,6 @@ class ObjectiveSettings:
     seeds: tuple[int, ...] | None = None  # None: the run's own seed only
 
     def __post_init__(self) -> None:
-        check(self.metric in METRICS, "metric", f"must be one of {', '.join(METRICS)}, got {self.metric!r}")
         if self.seeds is not None:
             check(len(self.seeds) > 0, "seeds", "a trial needs at least one seed (or null: the run's own)")
             check(len(set(self.seeds)) == len(self.seeds), "seeds", f"must be distinct, got {list(self.seeds)}")
