@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from omegaconf import OmegaConf
 from stable_baselines3 import PPO
 
 from quadcurr import load_policy
@@ -151,3 +152,21 @@ def test_the_disturbance_observer_cancels_weak_motors_and_a_steady_force(compose
         results[tau] = trial_metrics(flights.t, flights.states, flights.targets)
     assert results[None]["success"].mean() == 0 and np.median(results[None]["pos_error_m"]) > 0.05
     assert results[0.3]["success"].mean() >= 0.9 and np.median(results[0.3]["pos_error_m"]) < 0.005
+
+
+def test_the_torque_observer_cancels_unequal_motors(composer, vehicle) -> None:
+    """Each motor's thrust coefficient drawn in ±10 %: a steady roll, pitch and yaw torque. The
+    robust PID without the angular observer leaves a tilt and yaw offset that its integrators
+    remove too slowly for most drones; with it nearly every drone meets the spec."""
+    cfg = composer("evaluate", ["controller=pid_robust", "dynamics=nominal", "dynamics.thrust_scale=[0.9,1.1]"])
+    mismatch = draw_mismatch(load_dynamics(cfg.dynamics, "dynamics"), 30, 0, 240)
+    gains = {k: v for k, v in OmegaConf.to_container(cfg.controller).items() if k != "name"}
+    settings = SimSettings(backend="vector")
+    starts = REGION_A.sample(np.random.default_rng(7), 30)
+    targets = np.tile([0.0, 0.0, 1.0, 0.0], (30, 1))
+    success = {}
+    for tau in (None, 0.1):
+        pid = PIDController(vehicle, PIDGains(**{**gains, "torque_disturbance_tau": tau}), settings.dt)
+        flights = fly(make_simulator(vehicle, settings, 30), pid, starts, targets, 240, mismatch=mismatch)
+        success[tau] = trial_metrics(flights.t, flights.states, flights.targets)["success"].mean()
+    assert success[None] <= 0.5 and success[0.1] >= 0.9, success

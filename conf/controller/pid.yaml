@@ -17,4 +17,7 @@ yaw_d: 8.0
 max_yaw_error_deg: 45.0
 disturbance_tau: null  # s: a disturbance observer's time constant (null: off)
 disturbance_limit: 4.0 # m/s², per axis
+torque_disturbance_tau: null   # s: the same for body angular acceleration (null: off)
+torque_disturbance_limit: 60.0 # rad/s², per body axis
+torque_model_tau: 0.0           # s: the motor lag the torque observer expects (0: instant)
 rpm_band: null        # null: 0 … max RPM; 0.05: the policy's ±5 % around hover

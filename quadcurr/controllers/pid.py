@@ -47,6 +47,15 @@ class PIDGains:
     # force is cancelled in a few τ, whatever the position error. None: off.
     disturbance_tau: float | None = None
     disturbance_limit: float = 4.0  # m/s², per axis
+    # The same for rotation: the measured angular acceleration (body rates' change per step)
+    # minus what the last command's torques should have given, low-passed with this time
+    # constant (s) and subtracted from the next angular command: unequal motors' steady
+    # torques are cancelled without waiting for a tilt or yaw error to build. None: off.
+    torque_disturbance_tau: float | None = None
+    torque_disturbance_limit: float = 60.0  # rad/s², per body axis
+    # The motors the torque observer expects: a first-order lag of this time constant (s) on
+    # the commanded torques, so slow motors' transients are not taken for a disturbance. 0: instant.
+    torque_model_tau: float = 0.0
     # None: motors use 0 … max RPM; a fraction b limits them to hover·(1 ± b), e.g. 0.05 for
     # the learned policy's ±5 % band, for a comparison with equal authority.
     rpm_band: float | None = None
@@ -62,6 +71,13 @@ class PIDGains:
         check(self.max_yaw_error_deg > 0, "max_yaw_error_deg", f"must be positive, got {self.max_yaw_error_deg}")
         check_positive_or_null(self.disturbance_tau, "disturbance_tau")
         check(self.disturbance_limit >= 0, "disturbance_limit", f"must be non-negative, got {self.disturbance_limit}")
+        check_positive_or_null(self.torque_disturbance_tau, "torque_disturbance_tau")
+        check(self.torque_model_tau >= 0, "torque_model_tau", f"must be non-negative, got {self.torque_model_tau}")
+        check(
+            self.torque_disturbance_limit >= 0,
+            "torque_disturbance_limit",
+            f"must be non-negative, got {self.torque_disturbance_limit}",
+        )
         check(self.rpm_band is None or 0 < self.rpm_band <= 1, "rpm_band", f"must lie in (0, 1] or be null, got {self.rpm_band}")
         for name in ("position_p", "position_i", "position_d"):
             check(all(g >= 0 for g in getattr(self, name)), name, f"gains must be non-negative, got {getattr(self, name)}")
@@ -85,6 +101,10 @@ class PIDController:
         self._tilt_integral = np.zeros((0, 2))
         self._disturbance = np.zeros((0, 3))
         self._expected: tuple[np.ndarray, np.ndarray] | None = None  # (velocity, acceleration the last command should give)
+        self._mixer = mixer_matrix(vehicle)
+        self._torque_disturbance = np.zeros((0, 3))
+        self._expected_spin: tuple[np.ndarray, np.ndarray] | None = None  # (body rates, angular acceleration expected)
+        self._modelled_torque = np.zeros((0, 3))  # the torques the modelled (lagging) motors give
 
     def reset(self, n: int) -> None:
         self._integral = np.zeros((n, 3))
@@ -92,6 +112,9 @@ class PIDController:
         self._tilt_integral = np.zeros((n, 2))
         self._disturbance = np.zeros((n, 3))
         self._expected = None
+        self._torque_disturbance = np.zeros((n, 3))
+        self._expected_spin = None
+        self._modelled_torque = np.zeros((n, 3))
 
     def __call__(self, states: np.ndarray | Sequence[float], target: np.ndarray | Sequence[float]) -> np.ndarray:
         batch, single = as_batch(states, 12, "state")
@@ -137,6 +160,8 @@ class PIDController:
             ],
             axis=1,
         )
+        if g.torque_disturbance_tau is not None:
+            angular_accel -= self._observe_torque_disturbance(omega_body)
         torque = angular_accel * self._inertia
         forces = np.concatenate([thrust[:, None], torque], axis=1) @ self._unmix.T
         rpm = np.sqrt(np.maximum(forces, 0.0) / self.vehicle.kf)
@@ -150,7 +175,26 @@ class PIDController:
             # step: an inner loop that does not reach that attitude counts as a disturbance too
             lift = self.vehicle.kf * np.sum(rpm**2, axis=1, keepdims=True) / self.vehicle.mass
             self._expected = (s[:, 6:9].copy(), lift * desired_z - np.array([0.0, 0.0, gravity]))
+        if g.torque_disturbance_tau is not None:
+            torques = (self.vehicle.kf * rpm**2) @ self._mixer[1:].T
+            if g.torque_model_tau > 0:  # the mean over the coming step of a lag towards them
+                start = self._modelled_torque
+                decay = np.exp(-self.dt / g.torque_model_tau)
+                self._modelled_torque = torques + (start - torques) * decay
+                torques = torques + (start - torques) * (1 - decay) * g.torque_model_tau / self.dt
+            self._expected_spin = (omega_body.copy(), torques / self._inertia)
         return rpm
+
+    def _observe_torque_disturbance(self, omega_body: np.ndarray) -> np.ndarray:
+        """The low-passed body angular acceleration the model did not predict over the last step."""
+        g = self.gains
+        if self._expected_spin is not None:
+            previous, expected = self._expected_spin
+            residual = (omega_body - previous) / self.dt - expected
+            self._torque_disturbance += min(1.0, self.dt / g.torque_disturbance_tau) * (residual - self._torque_disturbance)
+            limit = g.torque_disturbance_limit
+            self._torque_disturbance = np.clip(self._torque_disturbance, -limit, limit)
+        return self._torque_disturbance
 
     def _observe_disturbance(self, velocity: np.ndarray) -> np.ndarray:
         """The low-passed acceleration the model did not predict over the last step."""
