@@ -17,6 +17,7 @@ stages:
       every: 100_000      # samples between checks below full difficulty
       trials: 256
       phases: [[position, attitude, yaw, velocity]]  # what grows, group after group; the rest start full
+      target_share: 0.0   # training starts from the full target domain at any d (checks: the current domain)
     task:
       out_of_bounds: truncate  # measured: with terminate 78 / 83 % of the check, with truncate 97 / 92 % (docs/auto-curriculum-2026-12-15.md)
     stop:

@@ -22,7 +22,7 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices,
 
 from quadcurr.sim import SimSettings, make_simulator
 from quadcurr.task.core import StabilizationTask
-from quadcurr.task.domains import InitDomain
+from quadcurr.task.domains import DomainMixture, InitDomain
 from quadcurr.task.dynamics import DynamicsRanges
 from quadcurr.task.settings import TaskSettings
 from quadcurr.vehicle import Vehicle
@@ -37,7 +37,7 @@ class QuadVecEnv(VecEnv):
         vehicle: Vehicle,
         sim: SimSettings,
         task: TaskSettings,
-        domain: InitDomain,
+        domain: InitDomain | DomainMixture,
         seed: int | None = None,
         dynamics: DynamicsRanges | None = None,
     ) -> None:

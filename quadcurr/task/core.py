@@ -13,7 +13,7 @@ import numpy as np
 
 from quadcurr.sim.base import OMEGA, POS, Simulator
 from quadcurr.task.actions import actions_to_rpm
-from quadcurr.task.domains import InitDomain
+from quadcurr.task.domains import DomainMixture, InitDomain
 from quadcurr.task.dynamics import DynamicsRanges
 from quadcurr.task.observation import LiftModel, PolicyMemory
 from quadcurr.task.reward import RewardTerms, compute_reward, exploration_height
@@ -44,7 +44,7 @@ class StabilizationTask:
         sim: Simulator,
         vehicle: Vehicle,
         settings: TaskSettings,
-        domain: InitDomain,
+        domain: InitDomain | DomainMixture,
         seed: int | None = None,
         dynamics: DynamicsRanges | None = None,
     ) -> None:
@@ -67,7 +67,7 @@ class StabilizationTask:
         lift = LiftModel(vehicle.gravity, vehicle.hover_rpm, vehicle.max_rpm, settings.action)
         self.memory = PolicyMemory(settings.observation, self.n, sim.settings.dt, lift)
 
-    def set_start_distribution(self, domain: InitDomain, dynamics: DynamicsRanges | None) -> None:
+    def set_start_distribution(self, domain: InitDomain | DomainMixture, dynamics: DynamicsRanges | None) -> None:
         """Where the next episodes start and which mismatch they draw (an automatic
         curriculum changes them during training); episodes under way go on as they are."""
         self.domain = domain

@@ -123,3 +123,20 @@ class InitDomain:
         states[:, 6:9] = rng.uniform(*self.linear_velocity, (n, 3))
         states[:, 9:12] = rng.uniform(*self.angular_velocity, (n, 3))
         return states
+
+
+@dataclass(frozen=True)
+class DomainMixture:
+    """Starts from ``base``, except a share ``target_share`` drawn from ``target``: an automatic
+    curriculum's growing domain with some of the far starts it is growing towards mixed in."""
+
+    base: InitDomain
+    target: InitDomain
+    target_share: float
+
+    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        """(n, 12) start states, each from ``target`` with probability ``target_share``."""
+        states = self.base.sample(rng, n)
+        far = rng.uniform(size=n) < self.target_share
+        states[far] = self.target.sample(rng, int(far.sum()))
+        return states

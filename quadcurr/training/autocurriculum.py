@@ -19,7 +19,7 @@ import dataclasses
 from dataclasses import dataclass
 
 from quadcurr.configtools import check
-from quadcurr.task.domains import DOMAIN_PARTS, InitDomain
+from quadcurr.task.domains import DOMAIN_PARTS, DomainMixture, InitDomain
 from quadcurr.task.dynamics import DynamicsRanges
 
 
@@ -34,6 +34,9 @@ class AutoCurriculum:
     # the parts of the domain the difficulty grows, one group after the other: with K groups,
     # group k grows over d in [k/K, (k+1)/K]; a part in no group starts at full range
     phases: tuple[tuple[str, ...], ...] = (DOMAIN_PARTS,)
+    # the share of training starts drawn from the full target domain whatever d is (far starts
+    # seen early); the checks still fly the current domain alone
+    target_share: float = 0.0
 
     def __post_init__(self) -> None:
         check(0 <= self.start <= 1, "start", f"must lie in [0, 1], got {self.start}")
@@ -42,6 +45,7 @@ class AutoCurriculum:
         check(0 <= self.lower_at < self.raise_at, "lower_at", f"must lie in [0, raise_at = {self.raise_at}), got {self.lower_at}")
         check(self.every > 0, "every", f"must be positive, got {self.every}")
         check(self.trials > 0, "trials", f"must be positive, got {self.trials}")
+        check(0 <= self.target_share < 1, "target_share", f"must lie in [0, 1), got {self.target_share}")
         named = [part for phase in self.phases for part in phase]
         check(
             len(self.phases) > 0 and all(self.phases) and set(named) <= set(DOMAIN_PARTS) and len(set(named)) == len(named),
@@ -67,3 +71,11 @@ def start_distribution(
     for k, parts in enumerate(auto.phases):
         domain = domain.scaled(min(1.0, max(0.0, difficulty * count - k)), parts)
     return domain, dataclasses.replace(dynamics, spread=dynamics.spread * difficulty)
+
+
+def training_starts(auto: AutoCurriculum, target: InitDomain, current: InitDomain) -> InitDomain | DomainMixture:
+    """Where training episodes start at the ``current`` (scaled) domain: it, with
+    ``target_share`` of the starts from the ``target`` domain mixed in."""
+    if auto.target_share == 0 or current == target:
+        return current
+    return DomainMixture(current, target, auto.target_share)

@@ -26,9 +26,9 @@ from quadcurr.evaluation.metrics import trial_metrics
 from quadcurr.evaluation.rollout import draw_mismatch, fly
 from quadcurr.runfiles import BEST, CHECKPOINT, FINAL, POLICY_FILE
 from quadcurr.sim import make_simulator
-from quadcurr.task.domains import InitDomain
+from quadcurr.task.domains import DomainMixture, InitDomain
 from quadcurr.task.dynamics import DynamicsRanges
-from quadcurr.training.autocurriculum import start_distribution
+from quadcurr.training.autocurriculum import start_distribution, training_starts
 from quadcurr.training.curriculum import Stage, TrainPlan
 from quadcurr.training.monitor import RolloutMonitor
 from quadcurr.training.ppo import load_ppo, new_ppo, save_checkpoint
@@ -139,7 +139,7 @@ class StageRun:
         torch.set_num_threads(stage.ppo.torch_threads)
         # A distinct, reproducible stream per stage and attempt.
         seed = self.plan.run.seed * 1000 + self.index + 100 * (record.attempt - 1)
-        domain, dynamics = self._start_distribution()
+        domain, dynamics = self._training_starts()
         env = QuadVecEnv(stage.ppo.n_envs, self.plan.vehicle, self.plan.sim, stage.task, domain, seed, dynamics)
         self.env = env
         if (self.stage_dir / CHECKPOINT).exists():  # resuming this attempt
@@ -229,6 +229,14 @@ class StageRun:
             self.record.difficulty_history.append((self.record.timesteps, auto.start, None))
         return start_distribution(auto, stage.domain, stage.dynamics, self.record.difficulty)
 
+    def _training_starts(self) -> tuple[InitDomain | DomainMixture, DynamicsRanges]:
+        """The current domain with the rule's share of target starts mixed in (for training;
+        the checks fly the current domain alone)."""
+        domain, dynamics = self._start_distribution()
+        if self.stage.auto is None:
+            return domain, dynamics
+        return training_starts(self.stage.auto, self.stage.domain, domain), dynamics
+
     def _difficulty_check(self) -> dict[str, float]:
         """Fly the current policy from the current (scaled) domain; move the difficulty."""
         auto = self.stage.auto
@@ -249,7 +257,7 @@ class StageRun:
         if after != before:
             record.difficulty = after
             record.difficulty_history.append((record.timesteps, after, success))
-            self.env.task.set_start_distribution(*self._start_distribution())
+            self.env.task.set_start_distribution(*self._training_starts())
             record.last_checkpoint_at = record.timesteps
             self._save(CHECKPOINT)
             print(
