@@ -11,9 +11,9 @@ import pytest
 from omegaconf import open_dict
 
 from quadcurr.errors import ConfigError
-from quadcurr.task.domains import InitDomain, PositionRegion
+from quadcurr.task.domains import DomainMixture, InitDomain, PositionRegion
 from quadcurr.training import stage as stage_module
-from quadcurr.training.autocurriculum import AutoCurriculum
+from quadcurr.training.autocurriculum import AutoCurriculum, training_starts
 from quadcurr.training.curriculum import load_plan
 from quadcurr.training.runner import train
 
@@ -129,6 +129,7 @@ def test_a_kill_midway_through_the_schedule_resumes_onto_the_same_schedule(compo
         ("curriculum.stages.auto.autocurriculum.phases=[[wind]]", "curriculum.stages.auto.autocurriculum.phases"),
         ("curriculum.stages.auto.autocurriculum.phases=[[]]", "curriculum.stages.auto.autocurriculum.phases"),
         ("curriculum.stages.auto.autocurriculum.phases=[[yaw],[yaw]]", "curriculum.stages.auto.autocurriculum.phases"),
+        ("curriculum.stages.auto.autocurriculum.target_share=1", "curriculum.stages.auto.autocurriculum.target_share"),
     ],
 )
 def test_bad_autocurriculum_settings_fail_by_name(composer, tmp_path: Path, override: str, key: str) -> None:
@@ -193,3 +194,36 @@ def test_a_scaled_domain_shrinks_every_range_towards_rest_at_its_centre() -> Non
     )
     rest = omega3.scaled(0.0).sample(np.random.default_rng(0), 10)
     assert np.array_equal(rest, np.tile([0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0], (10, 1)))
+
+
+def test_a_target_share_mixes_far_starts_into_training_but_not_into_the_checks(composer, tmp_path: Path, monkeypatch) -> None:
+    trained_from: list = []
+    checked_on: list = []
+    original = stage_module.StageRun._difficulty_check
+
+    def check(self) -> dict[str, float]:
+        trained_from.append((self.record.difficulty, self.env.task.domain))
+        return original(self)
+
+    def scored(plan, stage, policy, at=None) -> dict[str, float]:
+        checked_on.append(at[0])
+        return {"eval/success_rate": 0.95}
+
+    monkeypatch.setattr(stage_module.StageRun, "_difficulty_check", check)
+    monkeypatch.setattr(stage_module, "spec_success_rate", scored)
+    cfg = auto_cfg(
+        composer, tmp_path, "curriculum.stages.auto.autocurriculum.target_share=0.25", "budget.stop.max_timesteps=6144"
+    )
+    train(cfg, tmp_path / "run")
+    target = load_plan(cfg).stages[0].domain
+    assert [d for d, _ in trained_from] == [0.0, 0.1, 0.2]
+    for (difficulty, domain), flown in zip(trained_from, checked_on, strict=True):
+        assert domain == DomainMixture(target.scaled(difficulty), target, 0.25)
+        assert flown == target.scaled(difficulty)
+
+    states = DomainMixture(target.scaled(0.0), target, 0.25).sample(np.random.default_rng(0), 8000)
+    at_rest = np.all(states == target.scaled(0.0).sample(np.random.default_rng(0), 1), axis=1)
+    assert abs((~at_rest).mean() - 0.25) < 0.02
+    assert target.position.contains(states[~at_rest, :3]).all()
+    assert training_starts(AutoCurriculum(target_share=0.25), target, target) == target  # at d = 1 the target alone
+    assert training_starts(AutoCurriculum(), target, target.scaled(0.5)) == target.scaled(0.5)
