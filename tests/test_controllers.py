@@ -10,7 +10,9 @@ from omegaconf import OmegaConf
 from stable_baselines3 import PPO
 
 from quadcurr import load_policy
-from quadcurr.controllers.pid import PIDController, PIDGains, mixer_matrix
+from quadcurr.controllers.observed import ObservedController, ObserverSettings
+from quadcurr.controllers.observers import mixer_matrix
+from quadcurr.controllers.pid import PIDController, PIDGains
 from quadcurr.errors import ControllerInputError, PolicyLoadError
 from quadcurr.evaluation.metrics import trial_metrics
 from quadcurr.evaluation.rollout import draw_mismatch, fly
@@ -170,3 +172,20 @@ def test_the_torque_observer_cancels_unequal_motors(composer, vehicle) -> None:
         flights = fly(make_simulator(vehicle, settings, 30), pid, starts, targets, 240, mismatch=mismatch)
         success[tau] = trial_metrics(flights.t, flights.states, flights.targets)["success"].mean()
     assert success[None] <= 0.5 and success[0.1] >= 0.9, success
+
+
+def test_observers_let_the_nominal_policy_hold_thrust_and_weight_offsets(composer, vehicle) -> None:
+    """The shipped policy (trained on the model, ±5 % RPM) cannot make up 10 % less thrust
+    or 20 % more mass; with the observers correcting its commands it meets the spec."""
+    settings = SimSettings(backend="vector")
+    starts = REGION_A.sample(np.random.default_rng(3), 20)
+    targets = np.tile([0.0, 0.0, 1.0, 0.0], (20, 1))
+    for corner in ("dynamics.thrust_scale=0.9", "dynamics.mass_scale=1.2"):
+        mismatch = draw_mismatch(load_dynamics(composer("evaluate", [corner]).dynamics, "dynamics"), 20, 0, 240)
+        success = {}
+        for observed in (False, True):
+            policy = load_policy()
+            controller = ObservedController(policy, vehicle, ObserverSettings(), settings.dt) if observed else policy
+            flights = fly(make_simulator(vehicle, settings, 20), controller, starts, targets, 240, mismatch=mismatch)
+            success[observed] = trial_metrics(flights.t, flights.states, flights.targets)["success"].mean()
+        assert success[False] == 0 and success[True] >= 0.9, (corner, success)

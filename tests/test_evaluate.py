@@ -89,6 +89,8 @@ def test_inspection_with_pid_reports_every_waypoint(tmp_path: Path) -> None:
         (["controller=pid", "controller.tilt_p=fast"], "controller.tilt_p"),
         (["controller=pid_robust", "controller.torque_disturbance_tau=-0.1"], "controller.torque_disturbance_tau"),
         (["controller=pid_robust", "controller.torque_model_tau=-0.1"], "controller.torque_model_tau"),
+        (["controller=ppo_observed", "controller.motor_tau=-0.1"], "controller.motor_tau"),
+        (["controller=ppo_observed", "controller.lift_tau=0"], "controller.lift_tau"),
         (["controller=pid", "policy=x"], "policy"),
         (["controller=pid", "+foo=1"], "invalid config 'foo': unknown key"),
     ],

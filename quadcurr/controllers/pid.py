@@ -20,6 +20,7 @@ import numpy as np
 
 from quadcurr.configtools import check, check_positive_or_null
 from quadcurr.controllers.inputs import as_batch, batch_targets
+from quadcurr.controllers.observers import TorqueObserver, mixer_matrix
 from quadcurr.sim.rotations import euler_to_matrix, wrap_angle
 from quadcurr.vehicle import Vehicle
 
@@ -83,12 +84,6 @@ class PIDGains:
             check(all(g >= 0 for g in getattr(self, name)), name, f"gains must be non-negative, got {getattr(self, name)}")
 
 
-def mixer_matrix(vehicle: Vehicle) -> np.ndarray:
-    """M with (thrust, τx, τy, τz) = M · (f0, f1, f2, f3) for per-motor thrusts f (N)."""
-    xy = vehicle.motor_xy  # body frame; thrust along body z, so τ = r × f ẑ = (y f, −x f, 0)
-    return np.stack([np.ones(4), xy[:, 1], -xy[:, 0], vehicle.km / vehicle.kf * vehicle.motor_spin])
-
-
 class PIDController:
     name = "pid"
 
@@ -101,10 +96,11 @@ class PIDController:
         self._tilt_integral = np.zeros((0, 2))
         self._disturbance = np.zeros((0, 3))
         self._expected: tuple[np.ndarray, np.ndarray] | None = None  # (velocity, acceleration the last command should give)
-        self._mixer = mixer_matrix(vehicle)
-        self._torque_disturbance = np.zeros((0, 3))
-        self._expected_spin: tuple[np.ndarray, np.ndarray] | None = None  # (body rates, angular acceleration expected)
-        self._modelled_torque = np.zeros((0, 3))  # the torques the modelled (lagging) motors give
+        self._torque_observer = (
+            None
+            if gains.torque_disturbance_tau is None
+            else TorqueObserver(vehicle, dt, gains.torque_disturbance_tau, gains.torque_disturbance_limit, gains.torque_model_tau)
+        )
 
     def reset(self, n: int) -> None:
         self._integral = np.zeros((n, 3))
@@ -112,9 +108,8 @@ class PIDController:
         self._tilt_integral = np.zeros((n, 2))
         self._disturbance = np.zeros((n, 3))
         self._expected = None
-        self._torque_disturbance = np.zeros((n, 3))
-        self._expected_spin = None
-        self._modelled_torque = np.zeros((n, 3))
+        if self._torque_observer is not None:
+            self._torque_observer.reset(n)
 
     def __call__(self, states: np.ndarray | Sequence[float], target: np.ndarray | Sequence[float]) -> np.ndarray:
         batch, single = as_batch(states, 12, "state")
@@ -160,8 +155,8 @@ class PIDController:
             ],
             axis=1,
         )
-        if g.torque_disturbance_tau is not None:
-            angular_accel -= self._observe_torque_disturbance(omega_body)
+        if self._torque_observer is not None:
+            angular_accel -= self._torque_observer.estimate(omega_body)
         torque = angular_accel * self._inertia
         forces = np.concatenate([thrust[:, None], torque], axis=1) @ self._unmix.T
         rpm = np.sqrt(np.maximum(forces, 0.0) / self.vehicle.kf)
@@ -175,26 +170,9 @@ class PIDController:
             # step: an inner loop that does not reach that attitude counts as a disturbance too
             lift = self.vehicle.kf * np.sum(rpm**2, axis=1, keepdims=True) / self.vehicle.mass
             self._expected = (s[:, 6:9].copy(), lift * desired_z - np.array([0.0, 0.0, gravity]))
-        if g.torque_disturbance_tau is not None:
-            torques = (self.vehicle.kf * rpm**2) @ self._mixer[1:].T
-            if g.torque_model_tau > 0:  # the mean over the coming step of a lag towards them
-                start = self._modelled_torque
-                decay = np.exp(-self.dt / g.torque_model_tau)
-                self._modelled_torque = torques + (start - torques) * decay
-                torques = torques + (start - torques) * (1 - decay) * g.torque_model_tau / self.dt
-            self._expected_spin = (omega_body.copy(), torques / self._inertia)
+        if self._torque_observer is not None:
+            self._torque_observer.expect(omega_body, rpm)
         return rpm
-
-    def _observe_torque_disturbance(self, omega_body: np.ndarray) -> np.ndarray:
-        """The low-passed body angular acceleration the model did not predict over the last step."""
-        g = self.gains
-        if self._expected_spin is not None:
-            previous, expected = self._expected_spin
-            residual = (omega_body - previous) / self.dt - expected
-            self._torque_disturbance += min(1.0, self.dt / g.torque_disturbance_tau) * (residual - self._torque_disturbance)
-            limit = g.torque_disturbance_limit
-            self._torque_disturbance = np.clip(self._torque_disturbance, -limit, limit)
-        return self._torque_disturbance
 
     def _observe_disturbance(self, velocity: np.ndarray) -> np.ndarray:
         """The low-passed acceleration the model did not predict over the last step."""

@@ -23,6 +23,7 @@ from quadcurr.configtools import build, reject_unknown, to_plain
 from quadcurr.controllers import Controller
 from quadcurr.controllers.learned import LearnedPolicy
 from quadcurr.controllers.loading import load_policy
+from quadcurr.controllers.observed import ObservedController, ObserverSettings
 from quadcurr.controllers.pid import PIDController, PIDGains
 from quadcurr.errors import ConfigError
 from quadcurr.evaluation import plots
@@ -105,6 +106,9 @@ def load_request(cfg: DictConfig) -> EvaluationRequest:
         if controller_cfg:
             raise ConfigError(f"controller.{next(iter(controller_cfg))}", "the ppo controller takes no settings")
         controller: Controller = load_policy(policy)
+    elif kind == "ppo_observed":
+        settings = build(ObserverSettings, controller_cfg, "controller")
+        controller = ObservedController(load_policy(policy), vehicle, settings, sim.dt)
     elif kind == "pid":
         if policy is not None:
             raise ConfigError("policy", "controller=pid flies no policy; drop policy= or use controller=ppo")
@@ -116,7 +120,7 @@ def load_request(cfg: DictConfig) -> EvaluationRequest:
             raise ConfigError("policy", "controller=exported flies an export directory: policy=DIR from quadcurr export format=c")
         controller = load_exported(policy)
     else:
-        raise ConfigError("controller", f"unknown controller {kind!r}; choose ppo, pid or exported")
+        raise ConfigError("controller", f"unknown controller {kind!r}; choose ppo, ppo_observed, pid or exported")
     workers = check_positive(cfg.get("workers", 1), "workers")
     seed = cfg.get("seed", 0)
     if not isinstance(seed, int):
@@ -193,7 +197,7 @@ def score_evaluation(request: EvaluationRequest) -> tuple[Flights, pd.DataFrame,
     """Fly and score ``request``: the flights, one row per scored segment, and metrics.json."""
     flights, rows = _fly(request)
     policy = request.policy_source
-    if policy is None and isinstance(request.controller, LearnedPolicy):
+    if policy is None and isinstance(getattr(request.controller, "inner", request.controller), LearnedPolicy):
         policy = "shipped"
     metrics = {
         "scenario": request.scenario.name,
