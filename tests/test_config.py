@@ -34,6 +34,8 @@ def test_packaged_configs_compose_and_validate(composer) -> None:
         ("+task.bogus=1", "task.bogus"),
         ("task.episode_s=fast", "task.episode_s"),
         ("task.observation.kind=pixels", "task.observation.kind"),
+        ("task.action.observers={motor_tau:-0.1}", "task.action.observers.motor_tau"),
+        ("task.action.observers={speed:1}", "task.action.observers.speed"),
     ],
 )
 def test_bad_values_name_their_key(composer, override: str, key: str) -> None:

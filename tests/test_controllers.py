@@ -10,8 +10,7 @@ from omegaconf import OmegaConf
 from stable_baselines3 import PPO
 
 from quadcurr import load_policy
-from quadcurr.controllers.observed import ObservedController, ObserverSettings
-from quadcurr.controllers.observers import mixer_matrix
+from quadcurr.controllers.observed import ObservedController
 from quadcurr.controllers.pid import PIDController, PIDGains
 from quadcurr.errors import ControllerInputError, PolicyLoadError
 from quadcurr.evaluation.metrics import trial_metrics
@@ -20,6 +19,7 @@ from quadcurr.sim import SimSettings, make_simulator
 from quadcurr.task.domains import InitDomain, PositionRegion
 from quadcurr.task.dynamics import load_dynamics
 from quadcurr.task.observation import observe
+from quadcurr.task.observers import ObserverSettings, mixer_matrix
 from quadcurr.training.runner import train
 
 REGION_A = InitDomain(

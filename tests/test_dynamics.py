@@ -5,6 +5,7 @@ policy's memory the same in training and deployment."""
 from __future__ import annotations
 
 import json
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -12,7 +13,7 @@ import pandas as pd
 import pytest
 from test_evaluate import evaluate
 
-from quadcurr.controllers.learned import LearnedPolicy
+from quadcurr.controllers.learned import LearnedPolicy, header_from
 from quadcurr.controllers.loading import header_for
 from quadcurr.envs.vec_env import QuadVecEnv
 from quadcurr.errors import ConfigError
@@ -22,6 +23,7 @@ from quadcurr.task.actions import ActionSettings
 from quadcurr.task.domains import InitDomain, PositionRegion
 from quadcurr.task.dynamics import load_dynamics
 from quadcurr.task.observation import LiftModel, ObservationSettings, PolicyMemory
+from quadcurr.task.observers import MotorCorrection, ObserverSettings
 from quadcurr.task.settings import TaskSettings
 from quadcurr.training.curriculum import load_plan
 from quadcurr.vehicle import Vehicle
@@ -274,3 +276,65 @@ def test_trainings_final_evaluation_under_mismatch_draws_its_held_out_ranges(com
     assert plan.evaluation is not None and plan.evaluation.dynamics is not None
     assert plan.evaluation.dynamics.name == "crazyflie"
     assert load_plan(composer("train")).evaluation.dynamics is None  # robust: the model
+
+
+def test_the_deployed_policy_corrects_its_rpms_exactly_as_in_training(composer, vehicle: Vehicle) -> None:
+    """With ``action.observers`` the training env and the deployed policy apply the same
+    motor correction to the same actions, step for step, under a perturbed vehicle (weaker,
+    heavier, lagging motors); and the correction is not a no-op there."""
+    ranges = load_dynamics(
+        composer(
+            "train",
+            [
+                "dynamics.thrust_scale=0.9",
+                "dynamics.mass_scale=1.2",
+                "dynamics.motor_tau_up_s=0.06",
+                "dynamics.motor_tau_down_s=0.09",
+            ],
+        ).dynamics,
+        "dynamics",
+    )
+    task = TaskSettings(
+        observation=ObservationSettings(kind="heading", clip_position=0.3),
+        action=ActionSettings(observers=ObserverSettings()),
+        episode_s=2.0,
+    )
+    rng = np.random.default_rng(5)
+    dims = [task.observation.dim, 32, 4]
+    weights = [rng.normal(0, 0.5, (dims[i + 1], dims[i])) for i in range(2)]
+    biases = [rng.normal(0, 0.1, dims[i + 1]) for i in range(2)]
+    policy = LearnedPolicy(weights, biases, header_for(task, vehicle, "tanh", True, SimSettings().dt))
+    reloaded_header = header_from(json.loads(json.dumps(asdict(policy.header))), "test")
+    assert reloaded_header == policy.header  # the vehicle and observer settings survive the file
+    env = QuadVecEnv(8, vehicle, SimSettings(), task, NEAR, seed=3, dynamics=ranges)
+    obs = env.reset()
+    starts = env.task.states.copy()
+    trained, uncorrected = [], []
+    for _ in range(40):
+        actions = policy.actions(obs)
+        uncorrected.append(vehicle.hover_rpm * (1 + task.action.scale * actions))
+        step = env.task.step(actions)
+        trained.append(step.rpm)
+        obs = step.obs
+    mismatch = draw_mismatch(ranges, 8, 0, 240)
+    flights = fly(
+        make_simulator(vehicle, SimSettings(), 8), policy, starts, np.tile([0.0, 0.0, 1.0, 0.0], (8, 1)), 40, mismatch=mismatch
+    )
+    np.testing.assert_allclose(flights.rpms[:, :40].transpose(1, 0, 2), np.array(trained), rtol=1e-9)
+    assert np.mean(np.array(trained)[-10:] / np.array(uncorrected)[-10:]) > 1.03  # making up ~10 % of thrust, 20 % of weight
+
+
+def test_a_cleared_drone_starts_its_estimates_afresh(vehicle: Vehicle) -> None:
+    correction = MotorCorrection(vehicle, ObserverSettings(), 1 / 30)
+    states = np.zeros((3, 12))
+    states[:, 2] = 1.0
+    rpm = np.full((3, 4), vehicle.hover_rpm)
+    for _ in range(5):
+        states[:, 8] -= 0.05  # sinking: less lift than commanded
+        corrected = correction(states, rpm)
+    assert np.all(corrected > rpm)
+    correction.clear(np.array([1]))
+    states[:, 8] -= 0.05
+    after = correction(states, rpm)
+    np.testing.assert_array_equal(after[1], rpm[1])  # no estimate, and no residual from before the clear
+    assert np.all(after[[0, 2]] > corrected[[0, 2]])

@@ -3,6 +3,7 @@ returns, on 10 000 random inputs and in closed-loop flights; bad input is one cl
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -23,6 +24,7 @@ from quadcurr.export.contract import contract_for
 from quadcurr.export.onnx_model import OnnxController, build_onnx
 from quadcurr.export.parity import max_relative_error, random_inputs
 from quadcurr.export.writer import ONNX_NAME, export_policy
+from quadcurr.task.observers import ObserverSettings
 
 ALLOWED_LIBM = {"sinf", "cosf", "sincosf", "tanhf", "atan2f", "sqrtf"}  # gcc fuses sinf + cosf into sincosf
 
@@ -86,6 +88,21 @@ def test_a_wrong_c_controller_is_caught_and_nothing_is_written(tmp_path: Path, v
     monkeypatch.setattr(writer, "render_c", wrong)
     with pytest.raises(ExportError, match="differs from the policy"):
         export_policy(load_policy(), "shipped", vehicle, 30, "c", tmp_path / "out")
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("fmt", ["c", "onnx"])
+def test_a_policy_with_a_motor_correction_is_refused_until_the_export_carries_it(tmp_path: Path, vehicle, fmt: str) -> None:
+    shipped = load_policy()
+    header = dataclasses.replace(
+        shipped.header,
+        action=dataclasses.replace(shipped.header.action, observers=ObserverSettings()),
+        vehicle=vehicle,
+        control_dt=1 / 30,
+    )
+    policy = LearnedPolicy(shipped.weights, shipped.biases, header)
+    with pytest.raises(ExportError, match=r"action\.observers"):
+        export_policy(policy, "observed", vehicle, 30, fmt, tmp_path / "out")
     assert not (tmp_path / "out").exists()
 
 

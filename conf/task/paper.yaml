@@ -7,6 +7,7 @@ tilt_limit: truncate
 reward_scale: 1.0         # the learner sees R · reward_scale; ECR is logged unscaled
 action:
   scale: 0.05             # rpm = hover_rpm · (1 + scale · a), a in [-1, 1]
+  observers: null         # {lift_tau, torque_tau, motor_tau, ...}: disturbance observers correct the RPMs (task/observers.py)
 observation:
   kind: paper             # paper (raw 12-dim state) | relative | heading
   clip_position: null     # m, saturate the observed position error; null = off

@@ -22,6 +22,8 @@ from quadcurr.controllers.inputs import as_batch, batch_targets
 from quadcurr.errors import PolicyLoadError
 from quadcurr.task.actions import ActionSettings, actions_to_rpm
 from quadcurr.task.observation import LiftModel, ObservationSettings, PolicyMemory
+from quadcurr.task.observers import MotorCorrection
+from quadcurr.vehicle import Vehicle
 
 FORMAT_VERSION = 1
 ACTIVATIONS = {"tanh": np.tanh, "relu": lambda x: np.maximum(x, 0.0)}
@@ -40,6 +42,7 @@ class PolicyHeader:
     default_target: tuple[float, float, float, float]  # the training target (x, y, z, yaw rad)
     control_dt: float | None = None  # s between calls; what a policy with memory integrates over
     gravity: float | None = None  # m/s²; what a policy with a disturbance observer compares its lift with
+    vehicle: Vehicle | None = None  # the model a policy's motor correction (action.observers) expects
 
 
 class LearnedPolicy:
@@ -63,6 +66,10 @@ class LearnedPolicy:
             raise PolicyLoadError("a policy with memory needs its control period (control_dt) in its header")
         if header.observation.disturbance_tau is not None and not (header.gravity and header.gravity > 0):
             raise PolicyLoadError("a policy with a disturbance observer needs gravity in its header")
+        observers = header.action.observers
+        if observers is not None and (header.vehicle is None or not (header.control_dt and header.control_dt > 0)):
+            raise PolicyLoadError("a policy with a motor correction needs its vehicle and control period in its header")
+        self._correction = None if observers is None else MotorCorrection(header.vehicle, observers, header.control_dt)
         self.header = header
         self._activation = ACTIVATIONS[header.activation]
         self._lift = (
@@ -75,6 +82,8 @@ class LearnedPolicy:
         ``n`` drones; call it at the start of every flight. A call with another number of
         drones resets too."""
         self._memory = PolicyMemory(self.header.observation, n, self.header.control_dt or 0.0, self._lift)
+        if self._correction is not None:
+            self._correction.reset(n)
 
     def actions(self, obs: np.ndarray) -> np.ndarray:
         """Deterministic actions in [−1, 1] for (N, obs_dim) observations."""
@@ -95,6 +104,8 @@ class LearnedPolicy:
         self._memory.record(actions)
         h = self.header
         rpm = actions_to_rpm(actions, h.hover_rpm, h.max_rpm, h.action)
+        if self._correction is not None:
+            rpm = self._correction(batch, rpm)
         return rpm[0] if single else rpm
 
     def save(self, path: Path) -> None:
@@ -128,6 +139,8 @@ def header_from(values: dict[str, Any], source: str) -> PolicyHeader:
         values["observation"] = build(ObservationSettings, values["observation"], f"{source}:observation")
         values["action"] = build(ActionSettings, values["action"], f"{source}:action")
         values["default_target"] = tuple(float(v) for v in values["default_target"])
+        if values.get("vehicle") is not None:
+            values["vehicle"] = build(Vehicle, values["vehicle"], f"{source}:vehicle")
         header = PolicyHeader(**values)
     except (KeyError, TypeError, ValueError) as exc:  # ConfigError is a ValueError
         raise PolicyLoadError(f"{source} has a corrupt policy header ({type(exc).__name__}: {exc})") from None

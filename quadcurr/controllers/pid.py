@@ -20,8 +20,8 @@ import numpy as np
 
 from quadcurr.configtools import check, check_positive_or_null
 from quadcurr.controllers.inputs import as_batch, batch_targets
-from quadcurr.controllers.observers import TorqueObserver, mixer_matrix
 from quadcurr.sim.rotations import euler_to_matrix, wrap_angle
+from quadcurr.task.observers import TorqueObserver, mixer_matrix
 from quadcurr.vehicle import Vehicle
 
 

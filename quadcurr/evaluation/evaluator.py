@@ -23,7 +23,7 @@ from quadcurr.configtools import build, reject_unknown, to_plain
 from quadcurr.controllers import Controller
 from quadcurr.controllers.learned import LearnedPolicy
 from quadcurr.controllers.loading import load_policy
-from quadcurr.controllers.observed import ObservedController, ObserverSettings
+from quadcurr.controllers.observed import ObservedController
 from quadcurr.controllers.pid import PIDController, PIDGains
 from quadcurr.errors import ConfigError
 from quadcurr.evaluation import plots
@@ -36,6 +36,7 @@ from quadcurr.export.compiled import load_exported
 from quadcurr.runfiles import SUMMARY_FILE
 from quadcurr.sim.base import SimSettings
 from quadcurr.task.dynamics import DynamicsRanges, load_dynamics
+from quadcurr.task.observers import ObserverSettings
 from quadcurr.tracking import Tracker, TrackingSettings
 from quadcurr.vehicle import Vehicle
 

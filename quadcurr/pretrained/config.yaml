@@ -46,6 +46,7 @@ task:
   reward_scale: 0.01
   action:
     scale: 0.2
+    observers: null
   observation:
     kind: heading
     clip_position: 0.3

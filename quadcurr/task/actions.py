@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from quadcurr.configtools import check
+from quadcurr.task.observers import ObserverSettings
 
 
 @dataclass(frozen=True)
@@ -14,6 +15,9 @@ class ActionSettings:
     """``rpm = hover_rpm · (1 + scale · a)``; gym-pybullet-drones' RL map has scale 0.05 (±5 %)."""
 
     scale: float = 0.05
+    # disturbance observers correcting the RPMs after this map (quadcurr/task/observers.py),
+    # in training and in the deployed policy alike; None: off
+    observers: ObserverSettings | None = None
 
     def __post_init__(self) -> None:
         check(0 < self.scale <= 1, "scale", f"must lie in (0, 1], got {self.scale}")

@@ -16,6 +16,7 @@ from quadcurr.task.actions import actions_to_rpm
 from quadcurr.task.domains import DomainMixture, InitDomain
 from quadcurr.task.dynamics import DynamicsRanges
 from quadcurr.task.observation import LiftModel, PolicyMemory
+from quadcurr.task.observers import MotorCorrection
 from quadcurr.task.reward import RewardTerms, compute_reward, exploration_height
 from quadcurr.task.settings import TaskSettings
 from quadcurr.vehicle import Vehicle
@@ -66,6 +67,11 @@ class StabilizationTask:
         self.states = np.zeros((self.n, 12))
         lift = LiftModel(vehicle.gravity, vehicle.hover_rpm, vehicle.max_rpm, settings.action)
         self.memory = PolicyMemory(settings.observation, self.n, sim.settings.dt, lift)
+        observers = settings.action.observers
+        self.correction = None if observers is None else MotorCorrection(vehicle, observers, sim.settings.dt)
+        if self.correction is not None:
+            self.correction.reset(self.n)
+        self.seen = np.zeros((self.n, 12))  # the states as the policy last saw them
 
     def set_start_distribution(self, domain: InitDomain | DomainMixture, dynamics: DynamicsRanges | None) -> None:
         """Where the next episodes start and which mismatch they draw (an automatic
@@ -106,10 +112,16 @@ class StabilizationTask:
         self.height_bound[idx] = exploration_height(current[:, 2], tgt[:, 2], self.settings.reward)
         self.prev_omega[idx] = current[:, OMEGA]
         self.memory.reset(idx)
-        return self.memory.observe(self._observed(current), tgt, idx)
+        seen = self._observed(current)
+        self.seen[idx] = seen
+        if self.correction is not None:
+            self.correction.clear(idx)
+        return self.memory.observe(seen, tgt, idx)
 
     def step(self, actions: np.ndarray) -> StepResult:
         rpm = actions_to_rpm(actions, self.vehicle.hover_rpm, self.vehicle.max_rpm, self.settings.action)
+        if self.correction is not None:
+            rpm = self.correction(self.seen, rpm)
         self.sim.step(rpm)
         states = self.sim.states()
         terms = compute_reward(
@@ -130,7 +142,8 @@ class StabilizationTask:
         terminated = ends["terminate"]
         truncated = (ends["truncate"] | (self.steps >= self.max_steps)) & ~terminated
         self.memory.record(actions)
-        obs = self.memory.observe(self._observed(states), self.targets)
+        self.seen = self._observed(states)
+        obs = self.memory.observe(self.seen, self.targets)
         return StepResult(obs, terms.total, terminated, truncated, terms, states, rpm)
 
     def _observed(self, states: np.ndarray) -> np.ndarray:

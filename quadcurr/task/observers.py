@@ -1,0 +1,180 @@
+"""Disturbance observers: what the last command should have done on the model, compared with
+what the vehicle did, low-passed. A weaker motor set, a heavier drone or unequal motors show up
+here within a few time constants, whatever the position error, so a controller can cancel them
+directly instead of waiting for an integrator to wind up.
+
+:class:`MotorCorrection` turns two of them into a correction of any controller's motor
+commands (applied after the controller, so not bound by a learned policy's narrow RPM band);
+the PID uses the torque observer inside its own loop.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from quadcurr.configtools import check, check_positive_or_null
+from quadcurr.sim.rotations import euler_to_matrix
+from quadcurr.vehicle import Vehicle
+
+
+def mixer_matrix(vehicle: Vehicle) -> np.ndarray:
+    """M with (thrust, τx, τy, τz) = M · (f0, f1, f2, f3) for per-motor thrusts f (N)."""
+    xy = vehicle.motor_xy  # body frame; thrust along body z, so τ = r × f ẑ = (y f, −x f, 0)
+    return np.stack([np.ones(4), xy[:, 1], -xy[:, 0], vehicle.km / vehicle.kf * vehicle.motor_spin])
+
+
+class LowPassResidual:
+    """``estimate += min(1, dt/τ) · (residual − estimate)`` where an expectation exists,
+    clipped to ±``limit`` per component; drones can be cleared one by one (a new episode)."""
+
+    def __init__(self, tau: float, limit: float, dt: float, shape: tuple[int, ...]) -> None:
+        self.gain, self.limit, self.shape = min(1.0, dt / tau), limit, shape
+        self.estimate = np.zeros((0, *shape))
+        self.expecting = np.zeros(0, dtype=bool)  # whether the last step left an expectation
+
+    def reset(self, n: int) -> None:
+        self.estimate = np.zeros((n, *self.shape))
+        self.expecting = np.zeros(n, dtype=bool)
+
+    def clear(self, idx: np.ndarray) -> None:
+        self.estimate[idx] = 0.0
+        self.expecting[idx] = False
+
+    def update(self, residual: np.ndarray) -> np.ndarray:
+        moved = np.clip(self.estimate + self.gain * (residual - self.estimate), -self.limit, self.limit)
+        self.estimate = np.where(self.expecting.reshape(-1, *([1] * len(self.shape))), moved, self.estimate)
+        return self.estimate
+
+
+class TorqueObserver:
+    """The body angular acceleration (rad/s²) the model did not predict: measured from the
+    body rates' change over a step, expected from the commanded RPMs' torques over the
+    inertia, through a first-order motor lag of ``motor_tau`` (0: instant motors) so that slow
+    motors' transients are not taken for a disturbance."""
+
+    def __init__(self, vehicle: Vehicle, dt: float, tau: float, limit: float, motor_tau: float = 0.0) -> None:
+        self.vehicle, self.dt, self.motor_tau = vehicle, dt, motor_tau
+        self._torque_rows = mixer_matrix(vehicle)[1:]
+        self._inertia = np.asarray(vehicle.inertia)  # principal axes = body axes
+        self._filter = LowPassResidual(tau, limit, dt, (3,))
+        self._modelled = np.zeros((0, 3))  # the torques the modelled (lagging) motors give now
+        self._rates = np.zeros((0, 3))  # body rates when the last command was given
+        self._expected = np.zeros((0, 3))  # the angular acceleration it should give
+
+    def reset(self, n: int) -> None:
+        self._filter.reset(n)
+        self._modelled, self._rates, self._expected = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
+
+    def clear(self, idx: np.ndarray) -> None:
+        self._filter.clear(idx)
+        self._modelled[idx] = 0.0
+
+    def estimate(self, omega_body: np.ndarray) -> np.ndarray:
+        """(N, 3): the estimate after the step that ends at body rates ``omega_body``."""
+        return self._filter.update((omega_body - self._rates) / self.dt - self._expected)
+
+    def expect(self, omega_body: np.ndarray, rpm: np.ndarray) -> None:
+        """Record what ``rpm``, commanded at body rates ``omega_body``, should do over the next step."""
+        torques = (self.vehicle.kf * rpm**2) @ self._torque_rows.T
+        if self.motor_tau > 0:  # the mean over the coming step of a lag towards them
+            start = self._modelled
+            decay = np.exp(-self.dt / self.motor_tau)
+            self._modelled = torques + (start - torques) * decay
+            torques = torques + (start - torques) * (1 - decay) * self.motor_tau / self.dt
+        self._rates, self._expected = omega_body.copy(), torques / self._inertia
+        self._filter.expecting[:] = True
+
+
+class LiftObserver:
+    """The acceleration along body z (m/s²) the model did not predict: measured from the
+    velocity's change over a step, expected from the commanded RPMs' total thrust along the
+    body z axis the vehicle had, less gravity. Thrust and weight offsets show up here."""
+
+    def __init__(self, vehicle: Vehicle, dt: float, tau: float, limit: float) -> None:
+        self.vehicle, self.dt = vehicle, dt
+        self._filter = LowPassResidual(tau, limit, dt, ())
+        self._velocity, self._body_z, self._expected = np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3))
+
+    def reset(self, n: int) -> None:
+        self._filter.reset(n)
+        self._velocity, self._body_z, self._expected = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
+
+    def clear(self, idx: np.ndarray) -> None:
+        self._filter.clear(idx)
+
+    def estimate(self, velocity: np.ndarray) -> np.ndarray:
+        """(N,): the estimate after the step that ends at world ``velocity``."""
+        measured = (velocity - self._velocity) / self.dt
+        return self._filter.update(np.einsum("ni,ni->n", measured - self._expected, self._body_z))
+
+    def expect(self, velocity: np.ndarray, body_z: np.ndarray, rpm: np.ndarray) -> None:
+        """Record what ``rpm``, commanded at ``velocity`` with body z axis ``body_z``, should do."""
+        lift = self.vehicle.kf * np.sum(rpm**2, axis=1, keepdims=True) / self.vehicle.mass
+        self._velocity, self._body_z = velocity.copy(), body_z.copy()
+        self._expected = lift * body_z - np.array([0.0, 0.0, self.vehicle.gravity])
+        self._filter.expecting[:] = True
+
+
+@dataclass(frozen=True)
+class ObserverSettings:
+    lift_tau: float | None = 0.3  # s, the thrust/weight observer's time constant (None: off)
+    lift_limit: float = 4.0  # m/s²
+    torque_tau: float | None = 0.3  # s, the torque observer's (None: off)
+    torque_limit: float = 60.0  # rad/s², per body axis
+    motor_tau: float = 0.1  # s, the motor lag the torque observer expects (0: instant)
+
+    def __post_init__(self) -> None:
+        check_positive_or_null(self.lift_tau, "lift_tau")
+        check_positive_or_null(self.torque_tau, "torque_tau")
+        check(self.lift_limit >= 0, "lift_limit", f"must be non-negative, got {self.lift_limit}")
+        check(self.torque_limit >= 0, "torque_limit", f"must be non-negative, got {self.torque_limit}")
+        check(self.motor_tau >= 0, "motor_tau", f"must be non-negative, got {self.motor_tau}")
+
+
+class MotorCorrection:
+    """``correction(states, rpm)``: the RPMs with the collective thrust and body torques that
+    cancel what the observers estimate the model missed; ``states`` are what the controller
+    saw when it chose ``rpm``. Call once per control step, in order."""
+
+    def __init__(self, vehicle: Vehicle, settings: ObserverSettings, dt: float) -> None:
+        self.vehicle, self.settings = vehicle, settings
+        self._mixer = mixer_matrix(vehicle)
+        self._unmix = np.linalg.inv(self._mixer)
+        self._inertia = np.asarray(vehicle.inertia)
+        s = settings
+        self._lift = None if s.lift_tau is None else LiftObserver(vehicle, dt, s.lift_tau, s.lift_limit)
+        self._torque = None if s.torque_tau is None else TorqueObserver(vehicle, dt, s.torque_tau, s.torque_limit, s.motor_tau)
+        self.n = 0
+
+    def reset(self, n: int) -> None:
+        for observer in (self._lift, self._torque):
+            if observer is not None:
+                observer.reset(n)
+        self.n = n
+
+    def clear(self, idx: np.ndarray) -> None:
+        """Forget drones ``idx`` (their flights start anew)."""
+        for observer in (self._lift, self._torque):
+            if observer is not None:
+                observer.clear(idx)
+
+    def __call__(self, states: np.ndarray, rpm: np.ndarray) -> np.ndarray:
+        if self.n != len(states):
+            self.reset(len(states))
+        rot = euler_to_matrix(states[:, 3:6])  # body → world
+        body_z = rot[:, :, 2]
+        omega_body = np.einsum("nji,nj->ni", rot, states[:, 9:12])
+        wrench = (self.vehicle.kf * rpm**2) @ self._mixer.T  # thrust, τx, τy, τz
+        if self._lift is not None:
+            wrench[:, 0] -= self.vehicle.mass * self._lift.estimate(states[:, 6:9])
+        if self._torque is not None:
+            wrench[:, 1:] -= self._inertia * self._torque.estimate(omega_body)
+        forces = np.maximum(wrench @ self._unmix.T, 0.0)
+        corrected = np.clip(np.sqrt(forces / self.vehicle.kf), 0.0, self.vehicle.max_rpm)
+        if self._lift is not None:
+            self._lift.expect(states[:, 6:9], body_z, corrected)
+        if self._torque is not None:
+            self._torque.expect(omega_body, corrected)
+        return corrected
