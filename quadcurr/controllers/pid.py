@@ -21,7 +21,7 @@ import numpy as np
 from quadcurr.configtools import check, check_positive_or_null
 from quadcurr.controllers.inputs import as_batch, batch_targets
 from quadcurr.sim.rotations import euler_to_matrix, wrap_angle
-from quadcurr.task.observers import TorqueObserver, mixer_matrix
+from quadcurr.task.observers import LowPassResidual, TorqueObserver, mixer_matrix
 from quadcurr.vehicle import Vehicle
 
 
@@ -94,8 +94,11 @@ class PIDController:
         self._integral = np.zeros((0, 3))
         self._yaw_integral = np.zeros(0)
         self._tilt_integral = np.zeros((0, 2))
-        self._disturbance = np.zeros((0, 3))
-        self._expected: tuple[np.ndarray, np.ndarray] | None = None  # (velocity, acceleration the last command should give)
+        self._disturbance = (
+            None if gains.disturbance_tau is None else LowPassResidual(gains.disturbance_tau, gains.disturbance_limit, dt, (3,))
+        )
+        self._velocity = np.zeros((0, 3))  # at the last command
+        self._expected = np.zeros((0, 3))  # the acceleration the last command should give
         self._torque_observer = (
             None
             if gains.torque_disturbance_tau is None
@@ -106,8 +109,9 @@ class PIDController:
         self._integral = np.zeros((n, 3))
         self._yaw_integral = np.zeros(n)
         self._tilt_integral = np.zeros((n, 2))
-        self._disturbance = np.zeros((n, 3))
-        self._expected = None
+        if self._disturbance is not None:
+            self._disturbance.reset(n)
+        self._velocity, self._expected = np.zeros((n, 3)), np.zeros((n, 3))
         if self._torque_observer is not None:
             self._torque_observer.reset(n)
 
@@ -127,8 +131,8 @@ class PIDController:
         accel = (
             np.asarray(g.position_p) * error + np.asarray(g.position_i) * self._integral - np.asarray(g.position_d) * s[:, 6:9]
         )
-        if g.disturbance_tau is not None:
-            accel -= self._observe_disturbance(s[:, 6:9])
+        if self._disturbance is not None:  # the low-passed acceleration the model did not predict
+            accel -= self._disturbance.update((s[:, 6:9] - self._velocity) / self.dt - self._expected)
         gravity = self.vehicle.gravity
         accel[:, 2] = np.maximum(accel[:, 2] + gravity, 0.1 * gravity)
         horizontal = np.linalg.norm(accel[:, :2], axis=1, keepdims=True)
@@ -165,21 +169,12 @@ class PIDController:
         else:
             hover = self.vehicle.hover_rpm
             rpm = np.clip(rpm, hover * (1 - g.rpm_band), min(hover * (1 + g.rpm_band), self.vehicle.max_rpm))
-        if g.disturbance_tau is not None:
+        if self._disturbance is not None:
             # what these RPMs should do on the model with the attitude asked for, checked next
             # step: an inner loop that does not reach that attitude counts as a disturbance too
             lift = self.vehicle.kf * np.sum(rpm**2, axis=1, keepdims=True) / self.vehicle.mass
-            self._expected = (s[:, 6:9].copy(), lift * desired_z - np.array([0.0, 0.0, gravity]))
+            self._velocity, self._expected = s[:, 6:9].copy(), lift * desired_z - np.array([0.0, 0.0, gravity])
+            self._disturbance.expecting[:] = True
         if self._torque_observer is not None:
             self._torque_observer.expect(omega_body, rpm)
         return rpm
-
-    def _observe_disturbance(self, velocity: np.ndarray) -> np.ndarray:
-        """The low-passed acceleration the model did not predict over the last step."""
-        g = self.gains
-        if self._expected is not None:
-            previous_velocity, expected = self._expected
-            residual = (velocity - previous_velocity) / self.dt - expected
-            self._disturbance += min(1.0, self.dt / g.disturbance_tau) * (residual - self._disturbance)
-            self._disturbance = np.clip(self._disturbance, -g.disturbance_limit, g.disturbance_limit)
-        return self._disturbance
