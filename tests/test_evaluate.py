@@ -174,3 +174,20 @@ def test_shipped_policy_flies_the_inspection_mission_at_any_yaw(tmp_path: Path) 
     # the mission asks for yaws far outside the paper's ±25°
     data = np.load(tmp_path / "out" / "trajectories.npz")
     assert np.degrees(np.abs(data["targets"][0, :, 3])).max() > 150
+
+
+def test_observers_are_not_put_around_a_policy_that_has_its_own(tmp_path: Path, vehicle) -> None:
+    """A policy trained with task.action.observers corrects its RPMs itself; wrapping it again
+    would correct twice."""
+    import dataclasses
+
+    from quadcurr import load_policy
+    from quadcurr.controllers.learned import LearnedPolicy
+    from quadcurr.task.observers import ObserverSettings
+
+    shipped = load_policy()
+    action = dataclasses.replace(shipped.header.action, observers=ObserverSettings())
+    header = dataclasses.replace(shipped.header, action=action, vehicle=vehicle, control_dt=1 / 30)
+    LearnedPolicy(shipped.weights, shipped.biases, header).save(tmp_path / "policy.npz")
+    result = evaluate(tmp_path, "controller=ppo_observed", f"policy={tmp_path / 'policy.npz'}")
+    assert result.returncode != 0 and "use controller=ppo" in result.stderr and "Traceback" not in result.stderr

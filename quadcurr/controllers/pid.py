@@ -7,8 +7,9 @@ Inner loop (body frame): PD on the tilt error (the rotation taking body z to the
 and on the wrapped yaw error, scaled by the inertia into torques. The mixer inverts the
 Crazyflie's thrust/torque map (the vehicle's motor order and spins) to per-motor thrusts, then RPMs.
 The control law is the textbook one (as in gym-pybullet-drones' DSLPIDControl); the code is ours.
-For a vehicle that differs from the model it has integrators on position, tilt and yaw and a
-disturbance observer (``disturbance_tau``) that cancels what the model did not predict.
+For a vehicle that differs from the model it has integrators on position, tilt and yaw and
+disturbance observers (``disturbance_tau`` for acceleration, ``torque_disturbance_tau`` for
+rotation) that cancel what the model did not predict.
 """
 
 from __future__ import annotations

@@ -109,7 +109,12 @@ def load_request(cfg: DictConfig) -> EvaluationRequest:
         controller: Controller = load_policy(policy)
     elif kind == "ppo_observed":
         settings = build(ObserverSettings, controller_cfg, "controller")
-        controller = ObservedController(load_policy(policy), vehicle, settings, sim.dt)
+        learned = load_policy(policy)
+        if learned.header.action.observers is not None:
+            raise ConfigError(
+                "controller", "this policy corrects its RPMs itself (trained with task.action.observers); use controller=ppo"
+            )
+        controller = ObservedController(learned, vehicle, settings, sim.dt)
     elif kind == "pid":
         if policy is not None:
             raise ConfigError("policy", "controller=pid flies no policy; drop policy= or use controller=ppo")

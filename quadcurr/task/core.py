@@ -142,7 +142,7 @@ class StabilizationTask:
         terminated = ends["terminate"]
         truncated = (ends["truncate"] | (self.steps >= self.max_steps)) & ~terminated
         self.memory.record(actions)
-        self.seen = self._observed(states)
+        self.seen = np.array(self._observed(states))  # a copy: resets write into it
         obs = self.memory.observe(self.seen, self.targets)
         return StepResult(obs, terms.total, terminated, truncated, terms, states, rpm)
 
