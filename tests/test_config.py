@@ -36,6 +36,7 @@ def test_packaged_configs_compose_and_validate(composer) -> None:
         ("task.observation.kind=pixels", "task.observation.kind"),
         ("task.action.observers={motor_tau:-0.1}", "task.action.observers.motor_tau"),
         ("task.action.observers={speed:1}", "task.action.observers.speed"),
+        ("task.action.observers={lift_tau:null,horizontal_stiffness:8}", "task.action.observers.horizontal_stiffness"),
     ],
 )
 def test_bad_values_name_their_key(composer, override: str, key: str) -> None:

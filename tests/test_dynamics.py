@@ -280,8 +280,8 @@ def test_trainings_final_evaluation_under_mismatch_draws_its_held_out_ranges(com
 
 def test_the_deployed_policy_corrects_its_rpms_exactly_as_in_training(composer, vehicle: Vehicle) -> None:
     """With ``action.observers`` the training env and the deployed policy apply the same
-    motor correction to the same actions, step for step, under a perturbed vehicle (weaker,
-    heavier, lagging motors); and the correction is not a no-op there."""
+    motor correction and target shift, step for step, under a perturbed vehicle (weaker,
+    heavier, lagging motors, a steady force); and the correction is not a no-op there."""
     ranges = load_dynamics(
         composer(
             "train",
@@ -290,13 +290,14 @@ def test_the_deployed_policy_corrects_its_rpms_exactly_as_in_training(composer, 
                 "dynamics.mass_scale=1.2",
                 "dynamics.motor_tau_up_s=0.06",
                 "dynamics.motor_tau_down_s=0.09",
+                "dynamics.external_force_N=0.02",
             ],
         ).dynamics,
         "dynamics",
     )
     task = TaskSettings(
         observation=ObservationSettings(kind="heading", clip_position=0.3),
-        action=ActionSettings(observers=ObserverSettings()),
+        action=ActionSettings(observers=ObserverSettings(horizontal_stiffness=8.0)),
         episode_s=2.0,
     )
     rng = np.random.default_rng(5)
@@ -331,10 +332,12 @@ def test_a_cleared_drone_starts_its_estimates_afresh(vehicle: Vehicle) -> None:
     rpm = np.full((3, 4), vehicle.hover_rpm)
     for _ in range(5):
         states[:, 8] -= 0.05  # sinking: less lift than commanded
+        correction.observe(states)
         corrected = correction(states, rpm)
     assert np.all(corrected > rpm)
     correction.clear(np.array([1]))
     states[:, 8] -= 0.05
+    correction.observe(states)
     after = correction(states, rpm)
     np.testing.assert_array_equal(after[1], rpm[1])  # no estimate, and no residual from before the clear
     assert np.all(after[[0, 2]] > corrected[[0, 2]])

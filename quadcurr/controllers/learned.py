@@ -100,6 +100,9 @@ class LearnedPolicy:
         targets = batch_targets(self.header.default_target if target is None else target, len(batch))
         if len(self._memory.integral) != len(batch):
             self.reset(len(batch))
+        if self._correction is not None:
+            self._correction.observe(batch)
+            targets = self._correction.shift(targets)
         actions = self.actions(self._memory.observe(batch, targets))
         self._memory.record(actions)
         h = self.header

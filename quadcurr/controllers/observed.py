@@ -31,5 +31,7 @@ class ObservedController:
         targets = batch_targets(target, len(batch))
         if self._correction.n != len(batch):
             self.reset(len(batch))
-        rpm = self._correction(batch, np.asarray(self.inner(batch, targets), dtype=np.float64).reshape(-1, 4))
+        self._correction.observe(batch)
+        rpm = np.asarray(self.inner(batch, self._correction.shift(targets)), dtype=np.float64).reshape(-1, 4)
+        rpm = self._correction(batch, rpm)
         return rpm[0] if single else rpm

@@ -143,7 +143,11 @@ class StabilizationTask:
         truncated = (ends["truncate"] | (self.steps >= self.max_steps)) & ~terminated
         self.memory.record(actions)
         self.seen = np.array(self._observed(states))  # a copy: resets write into it
-        obs = self.memory.observe(self.seen, self.targets)
+        targets = self.targets
+        if self.correction is not None:
+            self.correction.observe(self.seen)
+            targets = self.correction.shift(targets)
+        obs = self.memory.observe(self.seen, targets)
         return StepResult(obs, terms.total, terminated, truncated, terms, states, rpm)
 
     def _observed(self, states: np.ndarray) -> np.ndarray:

@@ -75,6 +75,11 @@ class TorqueObserver:
         """(N, 3): the estimate after the step that ends at body rates ``omega_body``."""
         return self._filter.update((omega_body - self._rates) / self.dt - self._expected)
 
+    @property
+    def current(self) -> np.ndarray:
+        """(N, 3): the last estimate."""
+        return self._filter.estimate
+
     def expect(self, omega_body: np.ndarray, rpm: np.ndarray) -> None:
         """Record what ``rpm``, commanded at body rates ``omega_body``, should do over the next step."""
         torques = (self.vehicle.kf * rpm**2) @ self._torque_rows.T
@@ -90,24 +95,42 @@ class TorqueObserver:
 class LiftObserver:
     """The acceleration along body z (m/s²) the model did not predict: measured from the
     velocity's change over a step, expected from the commanded RPMs' total thrust along the
-    body z axis the vehicle had, less gravity. Thrust and weight offsets show up here."""
+    body z axis the vehicle had, less gravity. Thrust and weight offsets show up here; with
+    ``horizontal`` also the world-horizontal part (a constant force, a steady tilt error)."""
 
-    def __init__(self, vehicle: Vehicle, dt: float, tau: float, limit: float) -> None:
+    def __init__(self, vehicle: Vehicle, dt: float, tau: float, limit: float, horizontal: bool = False) -> None:
         self.vehicle, self.dt = vehicle, dt
         self._filter = LowPassResidual(tau, limit, dt, ())
+        self._horizontal = LowPassResidual(tau, limit, dt, (2,)) if horizontal else None
         self._velocity, self._body_z, self._expected = np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3))
 
     def reset(self, n: int) -> None:
         self._filter.reset(n)
+        if self._horizontal is not None:
+            self._horizontal.reset(n)
         self._velocity, self._body_z, self._expected = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
 
     def clear(self, idx: np.ndarray) -> None:
         self._filter.clear(idx)
+        if self._horizontal is not None:
+            self._horizontal.clear(idx)
 
     def estimate(self, velocity: np.ndarray) -> np.ndarray:
         """(N,): the estimate after the step that ends at world ``velocity``."""
-        measured = (velocity - self._velocity) / self.dt
-        return self._filter.update(np.einsum("ni,ni->n", measured - self._expected, self._body_z))
+        residual = (velocity - self._velocity) / self.dt - self._expected
+        if self._horizontal is not None:
+            self._horizontal.update(residual[:, :2])
+        return self._filter.update(np.einsum("ni,ni->n", residual, self._body_z))
+
+    @property
+    def current(self) -> np.ndarray:
+        """(N,): the last estimate along body z."""
+        return self._filter.estimate
+
+    @property
+    def horizontal(self) -> np.ndarray:
+        """(N, 2): the last world-horizontal estimate (zeros without ``horizontal``)."""
+        return np.zeros((len(self._filter.estimate), 2)) if self._horizontal is None else self._horizontal.estimate
 
     def expect(self, velocity: np.ndarray, body_z: np.ndarray, rpm: np.ndarray) -> None:
         """Record what ``rpm``, commanded at ``velocity`` with body z axis ``body_z``, should do."""
@@ -115,6 +138,8 @@ class LiftObserver:
         self._velocity, self._body_z = velocity.copy(), body_z.copy()
         self._expected = lift * body_z - np.array([0.0, 0.0, self.vehicle.gravity])
         self._filter.expecting[:] = True
+        if self._horizontal is not None:
+            self._horizontal.expecting[:] = True
 
 
 @dataclass(frozen=True)
@@ -124,6 +149,10 @@ class ObserverSettings:
     torque_tau: float | None = 0.3  # s, the torque observer's (None: off)
     torque_limit: float = 60.0  # rad/s², per body axis
     motor_tau: float = 0.1  # s, the motor lag the torque observer expects (0: instant)
+    # 1/s²: a horizontal disturbance estimate d moves the target the policy sees by −d/this (the
+    # policy's own position-error-to-acceleration gain), so it leans into a constant force
+    # instead of being pushed off; needs the lift observer. None: off.
+    horizontal_stiffness: float | None = None
 
     def __post_init__(self) -> None:
         check_positive_or_null(self.lift_tau, "lift_tau")
@@ -131,12 +160,19 @@ class ObserverSettings:
         check(self.lift_limit >= 0, "lift_limit", f"must be non-negative, got {self.lift_limit}")
         check(self.torque_limit >= 0, "torque_limit", f"must be non-negative, got {self.torque_limit}")
         check(self.motor_tau >= 0, "motor_tau", f"must be non-negative, got {self.motor_tau}")
+        check_positive_or_null(self.horizontal_stiffness, "horizontal_stiffness")
+        check(
+            self.horizontal_stiffness is None or self.lift_tau is not None,
+            "horizontal_stiffness",
+            "needs the lift observer (lift_tau) to estimate the horizontal disturbance",
+        )
 
 
 class MotorCorrection:
-    """``correction(states, rpm)``: the RPMs with the collective thrust and body torques that
-    cancel what the observers estimate the model missed; ``states`` are what the controller
-    saw when it chose ``rpm``. Call once per control step, in order."""
+    """Once per control step, in order: :meth:`observe` the states the controller sees (the
+    estimates of the step that ended there), :meth:`shift` the target it is given, then
+    call it with the RPMs it chose: they come back with the collective thrust and body torques
+    that cancel what the observers estimate the model missed."""
 
     def __init__(self, vehicle: Vehicle, settings: ObserverSettings, dt: float) -> None:
         self.vehicle, self.settings = vehicle, settings
@@ -144,7 +180,8 @@ class MotorCorrection:
         self._unmix = np.linalg.inv(self._mixer)
         self._inertia = np.asarray(vehicle.inertia)
         s = settings
-        self._lift = None if s.lift_tau is None else LiftObserver(vehicle, dt, s.lift_tau, s.lift_limit)
+        horizontal = s.horizontal_stiffness is not None
+        self._lift = None if s.lift_tau is None else LiftObserver(vehicle, dt, s.lift_tau, s.lift_limit, horizontal)
         self._torque = None if s.torque_tau is None else TorqueObserver(vehicle, dt, s.torque_tau, s.torque_limit, s.motor_tau)
         self.n = 0
 
@@ -160,17 +197,34 @@ class MotorCorrection:
             if observer is not None:
                 observer.clear(idx)
 
+    def observe(self, states: np.ndarray) -> None:
+        """Update the estimates with the step that ended at ``states``."""
+        if self.n != len(states):
+            self.reset(len(states))
+        if self._lift is not None:
+            self._lift.estimate(states[:, 6:9])
+        if self._torque is not None:
+            self._torque.estimate(_body_rates(states))
+
+    def shift(self, targets: np.ndarray) -> np.ndarray:
+        """``targets`` moved against the horizontal disturbance (as they are when that is off)."""
+        stiffness = self.settings.horizontal_stiffness
+        if stiffness is None or self._lift is None:
+            return targets
+        shifted = np.array(targets, dtype=np.float64)
+        shifted[:, :2] -= self._lift.horizontal / stiffness
+        return shifted
+
     def __call__(self, states: np.ndarray, rpm: np.ndarray) -> np.ndarray:
         if self.n != len(states):
             self.reset(len(states))
-        rot = euler_to_matrix(states[:, 3:6])  # body → world
-        body_z = rot[:, :, 2]
-        omega_body = np.einsum("nji,nj->ni", rot, states[:, 9:12])
+        body_z = euler_to_matrix(states[:, 3:6])[:, :, 2]
+        omega_body = _body_rates(states)
         wrench = (self.vehicle.kf * rpm**2) @ self._mixer.T  # thrust, τx, τy, τz
         if self._lift is not None:
-            wrench[:, 0] -= self.vehicle.mass * self._lift.estimate(states[:, 6:9])
+            wrench[:, 0] -= self.vehicle.mass * self._lift.current
         if self._torque is not None:
-            wrench[:, 1:] -= self._inertia * self._torque.estimate(omega_body)
+            wrench[:, 1:] -= self._inertia * self._torque.current
         forces = np.maximum(wrench @ self._unmix.T, 0.0)
         corrected = np.clip(np.sqrt(forces / self.vehicle.kf), 0.0, self.vehicle.max_rpm)
         if self._lift is not None:
@@ -178,3 +232,8 @@ class MotorCorrection:
         if self._torque is not None:
             self._torque.expect(omega_body, corrected)
         return corrected
+
+
+def _body_rates(states: np.ndarray) -> np.ndarray:
+    """(N, 3) body-frame angular rates from (N, 12) states (world-frame rates)."""
+    return np.einsum("nji,nj->ni", euler_to_matrix(states[:, 3:6]), states[:, 9:12])
