@@ -4,8 +4,10 @@ here within a few time constants, whatever the position error, so a controller c
 directly instead of waiting for an integrator to wind up.
 
 :class:`MotorCorrection` turns two of them into a correction of any controller's motor
-commands (applied after the controller, so not bound by a learned policy's narrow RPM band);
-the PID uses the torque observer inside its own loop.
+commands (applied after the controller, so not bound by a learned policy's narrow RPM band)
+and, optionally, a shift of the target it is given against a horizontal force; training
+(``task.action.observers``) and the deployed policy apply it alike. The PID uses the same
+pieces inside its own loop.
 """
 
 from __future__ import annotations
