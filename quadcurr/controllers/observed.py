@@ -1,6 +1,7 @@
 """Any controller with disturbance observers around it (:class:`MotorCorrection`): the nominal
 policy, trained without them, then holds thrust, weight and unequal-motor offsets it never
-saw. Constant horizontal forces, motor lag and latency it does not address."""
+saw; with ``horizontal_stiffness`` it is also given a target shifted against a constant
+horizontal force. Motor lag and latency it does not address: a policy must be trained on them."""
 
 from __future__ import annotations
 
