@@ -71,7 +71,7 @@ class StabilizationTask:
         self.correction = None if observers is None else MotorCorrection(vehicle, observers, sim.settings.dt)
         if self.correction is not None:
             self.correction.reset(self.n)
-        self.seen = np.zeros((self.n, 12))  # the states as the policy last saw them
+        self.seen = np.zeros((self.n, 12))  # the states as the policy last saw them (for the correction)
 
     def set_start_distribution(self, domain: InitDomain | DomainMixture, dynamics: DynamicsRanges | None) -> None:
         """Where the next episodes start and which mismatch they draw (an automatic
@@ -113,8 +113,8 @@ class StabilizationTask:
         self.prev_omega[idx] = current[:, OMEGA]
         self.memory.reset(idx)
         seen = self._observed(current)
-        self.seen[idx] = seen
         if self.correction is not None:
+            self.seen[idx] = seen
             self.correction.clear(idx)
         return self.memory.observe(seen, tgt, idx)
 
@@ -142,12 +142,13 @@ class StabilizationTask:
         terminated = ends["terminate"]
         truncated = (ends["truncate"] | (self.steps >= self.max_steps)) & ~terminated
         self.memory.record(actions)
-        self.seen = np.array(self._observed(states))  # a copy: resets write into it
+        seen = self._observed(states)
         targets = self.targets
         if self.correction is not None:
-            self.correction.observe(self.seen)
+            self.seen = seen.copy()  # a copy: resets write into it
+            self.correction.observe(seen)
             targets = self.correction.shift(targets)
-        obs = self.memory.observe(self.seen, targets)
+        obs = self.memory.observe(seen, targets)
         return StepResult(obs, terms.total, terminated, truncated, terms, states, rpm)
 
     def _observed(self, states: np.ndarray) -> np.ndarray:

@@ -131,8 +131,9 @@ class LiftObserver:
 
     @property
     def horizontal(self) -> np.ndarray:
-        """(N, 2): the last world-horizontal estimate (zeros without ``horizontal``)."""
-        return np.zeros((len(self._filter.estimate), 2)) if self._horizontal is None else self._horizontal.estimate
+        """(N, 2): the last world-horizontal estimate (built with ``horizontal`` only)."""
+        assert self._horizontal is not None, "a LiftObserver built without horizontal=True"
+        return self._horizontal.estimate
 
     def expect(self, velocity: np.ndarray, body_z: np.ndarray, rpm: np.ndarray) -> None:
         """Record what ``rpm``, commanded at ``velocity`` with body z axis ``body_z``, should do."""
@@ -211,8 +212,9 @@ class MotorCorrection:
     def shift(self, targets: np.ndarray) -> np.ndarray:
         """``targets`` moved against the horizontal disturbance (as they are when that is off)."""
         stiffness = self.settings.horizontal_stiffness
-        if stiffness is None or self._lift is None:
+        if stiffness is None:
             return targets
+        assert self._lift is not None  # ObserverSettings: a shift needs the lift observer
         shifted = np.array(targets, dtype=np.float64)
         shifted[:, :2] -= self._lift.horizontal / stiffness
         return shifted
