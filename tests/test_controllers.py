@@ -10,7 +10,6 @@ from omegaconf import OmegaConf
 from stable_baselines3 import PPO
 
 from quadcurr import load_policy
-from quadcurr.controllers.observed import ObservedController
 from quadcurr.controllers.pid import PIDController, PIDGains
 from quadcurr.errors import ControllerInputError, PolicyLoadError
 from quadcurr.evaluation.metrics import trial_metrics
@@ -185,7 +184,7 @@ def test_observers_let_the_nominal_policy_hold_thrust_and_weight_offsets(compose
         success = {}
         for observed in (False, True):
             policy = load_policy()
-            controller = ObservedController(policy, vehicle, ObserverSettings(), settings.dt) if observed else policy
+            controller = policy.with_correction(ObserverSettings(), vehicle, settings.dt) if observed else policy
             flights = fly(make_simulator(vehicle, settings, 20), controller, starts, targets, 240, mismatch=mismatch)
             success[observed] = trial_metrics(flights.t, flights.states, flights.targets)["success"].mean()
         assert success[False] == 0 and success[True] >= 0.9, (corner, success)

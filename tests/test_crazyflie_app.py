@@ -14,13 +14,15 @@ import numpy as np
 import pytest
 
 from quadcurr.controllers.loading import load_policy
-from quadcurr.evaluation.rollout import fly
+from quadcurr.evaluation.rollout import draw_mismatch, fly
 from quadcurr.export.c_source import render_c
 from quadcurr.export.compiled import c_compiler, compile_c
 from quadcurr.export.contract import contract_for
 from quadcurr.sim import make_simulator
 from quadcurr.sim.base import SimSettings
 from quadcurr.sim.rotations import euler_to_matrix, euler_to_quat, wrap_angle
+from quadcurr.task.dynamics import load_dynamics
+from quadcurr.task.observers import ObserverSettings
 
 REPO = Path(__file__).resolve().parent.parent
 APP = REPO / "deploy" / "crazyflie" / "src"
@@ -151,6 +153,22 @@ def test_the_app_flies_like_the_policy(app, vehicle) -> None:
     assert np.max(np.abs(ours.states[0, :, :3] - reference.states[0, :, :3])) < 1e-3
     final = ours.states[0, -1]
     assert np.linalg.norm(final[:3] - target[0, :3]) < 0.025 and abs(wrap_angle(final[5] - target[0, 3])) < np.radians(2)
+
+
+def test_the_app_with_a_motor_correction_flies_like_ppo_observed_on_weak_motors(vehicle, tmp_path: Path, composer) -> None:
+    """An export with the observers' correction (``quadcurr export observers=...``) holds
+    10 % less thrust on the vehicle as the policy it came from does."""
+    settings = SimSettings(backend="vector")
+    corrected = load_policy().with_correction(ObserverSettings(horizontal_stiffness=8.0), vehicle, 1 / CONTROL_HZ)
+    app = build_app(corrected, vehicle, tmp_path)
+    starts = np.array([[0.8, -0.6, 1.5, 0.2, -0.15, 2.0, 0.5, -0.3, 0.2, 1.0, -1.0, 0.5]])
+    target = np.array([[0.0, 0.0, 1.0, -2.5]])
+    steps = 5 * CONTROL_HZ
+    weak = draw_mismatch(load_dynamics(composer("evaluate", ["dynamics=weak_motors"]).dynamics, "dynamics"), 1, 0, steps)
+    ours = fly(make_simulator(vehicle, settings, 1), AppController(app, vehicle.kf), starts, target, steps, mismatch=weak)
+    reference = fly(make_simulator(vehicle, settings, 1), corrected, starts, target, steps, mismatch=weak)
+    assert np.max(np.abs(ours.states[0, :, :3] - reference.states[0, :, :3])) < 1e-3
+    assert np.linalg.norm(ours.states[0, -1, :3] - target[0, :3]) < 0.025
 
 
 FIRMWARE = os.environ.get("CRAZYFLIE_FIRMWARE")

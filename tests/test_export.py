@@ -25,12 +25,31 @@ from quadcurr.export.onnx_model import OnnxController, build_onnx
 from quadcurr.export.parity import max_relative_error, random_inputs
 from quadcurr.export.writer import ONNX_NAME, export_policy
 from quadcurr.task.observers import ObserverSettings
+from quadcurr.vehicle import load_vehicle
 
 ALLOWED_LIBM = {"sinf", "cosf", "sincosf", "tanhf", "atan2f", "sqrtf"}  # gcc fuses sinf + cosf into sincosf
 
 
+def with_correction(policy: LearnedPolicy, settings: ObserverSettings) -> LearnedPolicy:
+    """``policy`` with a motor correction in its header, as training with ``task.action.observers`` writes it."""
+    header = dataclasses.replace(
+        policy.header,
+        action=dataclasses.replace(policy.header.action, observers=settings),
+        vehicle=load_vehicle("cf2x"),
+        control_dt=1 / 30,
+    )
+    return LearnedPolicy(policy.weights, policy.biases, header)
+
+
 POLICIES = {
     "shipped": lambda make: load_policy(),
+    "shipped, corrected and shifted": lambda make: with_correction(load_policy(), ObserverSettings(horizontal_stiffness=8.0)),
+    "heading+memory, lift only, instant motors": lambda make: with_correction(
+        make("heading", memory=True), ObserverSettings(torque_tau=None, motor_tau=0.0)
+    ),
+    "relative, torque only": lambda make: with_correction(
+        make("relative", memory=False, seed=2), ObserverSettings(lift_tau=None)
+    ),
     "heading+memory": lambda make: make("heading", memory=True),
     "relative+memory, relu, clipped mean": lambda make: make("relative", True, "relu", bounded_mean=False),
     "relative, no memory": lambda make: make("relative", memory=False, seed=1),
@@ -88,21 +107,6 @@ def test_a_wrong_c_controller_is_caught_and_nothing_is_written(tmp_path: Path, v
     monkeypatch.setattr(writer, "render_c", wrong)
     with pytest.raises(ExportError, match="differs from the policy"):
         export_policy(load_policy(), "shipped", vehicle, 30, "c", tmp_path / "out")
-    assert not (tmp_path / "out").exists()
-
-
-@pytest.mark.parametrize("fmt", ["c", "onnx"])
-def test_a_policy_with_a_motor_correction_is_refused_until_the_export_carries_it(tmp_path: Path, vehicle, fmt: str) -> None:
-    shipped = load_policy()
-    header = dataclasses.replace(
-        shipped.header,
-        action=dataclasses.replace(shipped.header.action, observers=ObserverSettings()),
-        vehicle=vehicle,
-        control_dt=1 / 30,
-    )
-    policy = LearnedPolicy(shipped.weights, shipped.biases, header)
-    with pytest.raises(ExportError, match=r"action\.observers"):
-        export_policy(policy, "observed", vehicle, 30, fmt, tmp_path / "out")
     assert not (tmp_path / "out").exists()
 
 
@@ -212,3 +216,45 @@ def test_cli_exports_the_shipped_policy_and_evaluate_flies_it_trial_by_trial(tmp
 def test_exported_controller_needs_an_export_directory(tmp_path: Path) -> None:
     with pytest.raises(PolicyLoadError, match="no exported C controller"):
         load_exported(tmp_path)
+
+
+def test_cli_exports_a_policy_with_a_motor_correction_and_it_flies_as_ppo_observed(tmp_path: Path) -> None:
+    """``observers=`` exports what ``controller=ppo_observed`` flies: with 10 % less thrust
+    (where the shipped policy alone meets the spec in no trial) the compiled C gives the same
+    trials, and the manifest states the correction."""
+    result = cli(tmp_path, "export", "format=c", "out=exported", "observers={horizontal_stiffness:8}")
+    assert result.returncode == 0, result.stderr
+    manifest = json.loads((tmp_path / "exported" / "export.json").read_text())
+    assert manifest["contract"]["observers"]["horizontal_stiffness"] == 8
+    assert manifest["contract"]["rpm_min"] == 0 and "observers" in manifest["contract"]["memory"]
+    common = ["progress=false", "mlflow.enabled=false", "trials=12", "backend=vector", "dynamics=weak_motors"]
+    results = {}
+    for name, overrides in {
+        "observed": ["controller=ppo_observed", "controller.horizontal_stiffness=8"],
+        "exported": ["controller=exported", "policy=exported"],
+    }.items():
+        run = cli(tmp_path, "evaluate", *common, f"hydra.run.dir={name}", *overrides)
+        assert run.returncode == 0, run.stderr
+        results[name] = pd.read_csv(tmp_path / name / "trials.csv")
+    observed, exported = results["observed"], results["exported"]
+    assert observed.success.mean() >= 0.9
+    assert (observed.success == exported.success).all()
+    assert (observed.settling_time_s - exported.settling_time_s).abs().max() <= 1 / 30 + 1e-9
+
+
+def test_a_correction_is_not_added_to_a_policy_that_has_one(tmp_path: Path) -> None:
+    corrected = load_policy().with_correction(ObserverSettings(), load_vehicle(), 1 / 30)
+    corrected.save(tmp_path / "corrected.npz")
+    result = cli(tmp_path, "export", "policy=corrected.npz", "observers={}", "out=x")
+    assert (
+        result.returncode == 2 and "invalid config 'observers'" in result.stderr and "corrects its RPMs itself" in result.stderr
+    )
+    assert not (tmp_path / "x").exists()
+
+
+def test_a_correction_is_exported_only_for_the_vehicle_it_models(vehicle) -> None:
+    corrected = load_policy().with_correction(ObserverSettings(), vehicle, 1 / 30)
+    other = dataclasses.replace(vehicle, inertia=tuple(1.1 * i for i in vehicle.inertia))  # same hover RPM
+    with pytest.raises(PolicyLoadError, match="models its own vehicle"):
+        contract_for(corrected, other, 30)
+    assert contract_for(corrected, vehicle, 30).observers == dataclasses.asdict(ObserverSettings())

@@ -1,6 +1,7 @@
 # A learned policy (policy=, default the shipped one) with disturbance observers around it:
 # its RPMs are corrected by the collective thrust and body torques that cancel what the
-# observers measure the model missed (quadcurr/controllers/observed.py). Not exportable yet.
+# observers measure the model missed (quadcurr/task/observers.py). `quadcurr export observers={...}`
+# exports the same controller.
 name: ppo_observed
 lift_tau: 0.3        # s, thrust/weight observer (null: off)
 lift_limit: 4.0      # m/s²

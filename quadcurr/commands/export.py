@@ -1,4 +1,4 @@
-"""``quadcurr export [policy=...] format=c|onnx [out=DIR] [overwrite=true]``."""
+"""``quadcurr export [policy=...] [observers={...}] format=c|onnx [out=DIR] [overwrite=true]``."""
 
 from __future__ import annotations
 
@@ -10,15 +10,16 @@ from omegaconf import DictConfig
 
 from quadcurr.commands.common import CONFIG_PATH, run_reporting_errors
 
-EXPORT_KEYS = {"vehicle", "sim", "policy", "format", "out", "overwrite", "verify", "seed"}
+EXPORT_KEYS = {"vehicle", "sim", "policy", "observers", "format", "out", "overwrite", "verify", "seed"}
 
 
 def _export(cfg: DictConfig) -> dict:
     from quadcurr.configtools import build, reject_unknown
     from quadcurr.controllers.loading import load_policy
-    from quadcurr.errors import ConfigError
+    from quadcurr.errors import ConfigError, PolicyLoadError
     from quadcurr.export.writer import export_policy
     from quadcurr.sim.base import SimSettings
+    from quadcurr.task.observers import ObserverSettings
     from quadcurr.vehicle import Vehicle
 
     reject_unknown(cfg, EXPORT_KEYS, "")
@@ -29,7 +30,13 @@ def _export(cfg: DictConfig) -> dict:
         raise ConfigError("seed", f"must be an integer, got {cfg.seed!r}")
     vehicle = build(Vehicle, cfg.vehicle, "vehicle")
     sim = build(SimSettings, cfg.sim, "sim")
+    observers = None if cfg.observers is None else build(ObserverSettings, cfg.observers, "observers")
     policy = load_policy(cfg.policy)
+    if observers is not None:  # what controller=ppo_observed flies
+        try:
+            policy = policy.with_correction(observers, vehicle, 1.0 / sim.control_hz)
+        except PolicyLoadError as exc:
+            raise ConfigError("observers", str(exc)) from None
     out = Path(str(cfg.out))
     manifest = export_policy(
         policy, str(cfg.policy or "shipped"), vehicle, sim.control_hz, cfg.format, out, cfg.overwrite, cfg.verify, cfg.seed

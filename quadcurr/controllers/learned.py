@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -22,7 +22,7 @@ from quadcurr.controllers.inputs import as_batch, batch_targets
 from quadcurr.errors import PolicyLoadError
 from quadcurr.task.actions import ActionSettings, actions_to_rpm
 from quadcurr.task.observation import LiftModel, ObservationSettings, PolicyMemory
-from quadcurr.task.observers import MotorCorrection
+from quadcurr.task.observers import MotorCorrection, ObserverSettings
 from quadcurr.vehicle import Vehicle
 
 FORMAT_VERSION = 1
@@ -48,8 +48,6 @@ class PolicyHeader:
 class LearnedPolicy:
     """``policy(states, target)``: (12,) or (N, 12) raw states → (4,) or (N, 4) RPMs."""
 
-    name = "ppo"
-
     def __init__(self, weights: Sequence[np.ndarray], biases: Sequence[np.ndarray], header: PolicyHeader) -> None:
         if len(weights) != len(biases) or not weights:
             raise PolicyLoadError("a policy needs as many bias vectors as weight matrices, at least one")
@@ -70,12 +68,26 @@ class LearnedPolicy:
         if observers is not None and (header.vehicle is None or not (header.control_dt and header.control_dt > 0)):
             raise PolicyLoadError("a policy with a motor correction needs its vehicle and control period in its header")
         self._correction = None if observers is None else MotorCorrection(header.vehicle, observers, header.control_dt)
+        self.name = "ppo" if observers is None else "ppo_observed"
         self.header = header
         self._activation = ACTIVATIONS[header.activation]
         self._lift = (
             None if header.gravity is None else LiftModel(header.gravity, header.hover_rpm, header.max_rpm, header.action)
         )
         self._memory = PolicyMemory(header.observation, 0, header.control_dt or 0.0, self._lift)
+
+    def with_correction(self, settings: ObserverSettings, vehicle: Vehicle, control_dt: float) -> LearnedPolicy:
+        """This policy with a motor correction after it (``controller=ppo_observed``, ``quadcurr
+        export observers=...``): the same weights, the correction in the header, as a policy
+        trained with ``task.action.observers`` carries it."""
+        header = self.header
+        if header.action.observers is not None:
+            raise PolicyLoadError("this policy corrects its RPMs itself (trained with task.action.observers)")
+        if header.control_dt is not None and not np.isclose(header.control_dt, control_dt):
+            raise PolicyLoadError(f"the policy runs every {header.control_dt:g} s, not every {control_dt:g} s")
+        action = replace(header.action, observers=settings)
+        corrected = replace(header, action=action, vehicle=vehicle, control_dt=header.control_dt or control_dt)
+        return LearnedPolicy(self.weights, self.biases, corrected)
 
     def reset(self, n: int) -> None:
         """Forget the memory (integral, previous action, disturbance estimate) and prepare for

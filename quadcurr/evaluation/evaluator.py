@@ -23,7 +23,6 @@ from quadcurr.configtools import build, reject_unknown, to_plain
 from quadcurr.controllers import Controller
 from quadcurr.controllers.learned import LearnedPolicy
 from quadcurr.controllers.loading import load_policy
-from quadcurr.controllers.observed import ObservedController
 from quadcurr.controllers.pid import PIDController, PIDGains
 from quadcurr.errors import ConfigError
 from quadcurr.evaluation import plots
@@ -114,7 +113,7 @@ def load_request(cfg: DictConfig) -> EvaluationRequest:
             raise ConfigError(
                 "controller", "this policy corrects its RPMs itself (trained with task.action.observers); use controller=ppo"
             )
-        controller = ObservedController(learned, vehicle, settings, sim.dt)
+        controller = learned.with_correction(settings, vehicle, sim.dt)
     elif kind == "pid":
         if policy is not None:
             raise ConfigError("policy", "controller=pid flies no policy; drop policy= or use controller=ppo")

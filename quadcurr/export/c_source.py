@@ -3,8 +3,8 @@
 float32 throughout, no dynamic allocation, weights as ``static const float`` arrays, and from
 libm only ``sinf``, ``cosf``, ``tanhf``, ``atan2f`` and ``sqrtf`` (one FPU instruction on the
 Crazyflie's STM32F405). The settings of this one policy are ``#define`` s, so the compiled code
-has no branch the policy does not take. The code mirrors ``PolicyMemory.observe`` and
-``LearnedPolicy.__call__`` line for line.
+has no branch the policy does not take. The code mirrors ``PolicyMemory.observe``,
+``LearnedPolicy.__call__`` and, for a policy with one, ``MotorCorrection`` line for line.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from quadcurr.controllers.learned import LearnedPolicy
-from quadcurr.export.contract import ExportContract
+from quadcurr.export.contract import CorrectionConstants, ExportContract, correction_constants
 
 HEADER_NAME = "quadcurr_policy.h"
 SOURCE_NAME = "quadcurr_policy.c"
@@ -38,6 +38,7 @@ _HEADER = """\
 #define QUADCURR_POLICY_KF {kf} /* N/RPM^2: thrust per motor = KF * rpm^2 */
 #define QUADCURR_POLICY_WEIGHT_BYTES {weight_bytes}
 #define QUADCURR_POLICY_MULTIPLY_ADDS {multiply_adds}
+#define QUADCURR_POLICY_MOTOR_CORRECTION {observers} /* 1: RPM_MIN..RPM_MAX is all the motors can do */
 
 /* What the controller carries from one step to the next (zeros after a reset). */
 typedef struct {{
@@ -47,6 +48,17 @@ typedef struct {{
   float previous_velocity[3];     /* the velocity it last saw, */
   float expected_acceleration[3]; /* what the last RPMs should give on the model, */
   float stepped;                  /* 1 once a step has been taken since the reset */
+  /* The motor correction (QUADCURR_POLICY_MOTOR_CORRECTION; unused otherwise): its estimates */
+  float lift;                  /* along body z (m/s^2), */
+  float horizontal[2];         /* world x, y (m/s^2), */
+  float torque[3];             /* body angular acceleration (rad/s^2); what it saw and expected: */
+  float modelled_torque[3];    /* the lagging motors' modelled torques (N m, body), */
+  float observed_velocity[3];  /* velocity, */
+  float observed_body_z[3];    /* body z axis (world), */
+  float expected_linear[3];    /* the acceleration the corrected RPMs should give, */
+  float observed_rates[3];     /* body rates, */
+  float expected_angular[3];   /* the angular acceleration they should give, */
+  float corrected;             /* 1 once corrected RPMs have been commanded since the reset */
 }} quadcurr_policy_state_t;
 
 void quadcurr_policy_reset(quadcurr_policy_state_t *memory);
@@ -83,9 +95,23 @@ _SOURCE = """\
 #define CONTROL_DT {control_dt}
 #define MAX_RPM {max_rpm}
 #define WIDEST {widest}
-#define PI_F 3.14159265358979f
+#define OBSERVERS QUADCURR_POLICY_MOTOR_CORRECTION
+#define LIFT {lift}
+#define HORIZONTAL {horizontal} /* shift the target against a horizontal force */
+#define TORQUE {torque}
+#define MOTOR_LAG {motor_lag}
+#define LIFT_GAIN {lift_gain}
+#define LIFT_LIMIT {lift_limit}
+#define TORQUE_GAIN {torque_gain}
+#define TORQUE_LIMIT {torque_limit}
+#define MOTOR_DECAY {motor_decay}
+#define MOTOR_MEAN {motor_mean}
+#define STIFFNESS {stiffness}
+#define VEHICLE_MASS {mass}
+#define VEHICLE_GRAVITY {vehicle_gravity}
 
 {weights}
+{correction_arrays}
 
 static float clampf(float x, float low, float high) {{ return x < low ? low : (x > high ? high : x); }}
 
@@ -103,6 +129,23 @@ static void dense(const float *w, const float *b, const float *in, int rows, int
   }}
 }}
 
+#if OBSERVERS
+/* body to world, row-major: R = Rz(yaw) Ry(pitch) Rx(roll) */
+static void body_rotation(const float euler[3], float r[9]) {{
+  const float cr = cosf(euler[0]), sr = sinf(euler[0]), cp = cosf(euler[1]), sp = sinf(euler[1]);
+  const float cy = cosf(euler[2]), sy = sinf(euler[2]);
+  r[0] = cy * cp;
+  r[1] = cy * sp * sr - sy * cr;
+  r[2] = cy * sp * cr + sy * sr;
+  r[3] = sy * cp;
+  r[4] = sy * sp * sr + cy * cr;
+  r[5] = sy * sp * cr - cy * sr;
+  r[6] = -sp;
+  r[7] = cp * sr;
+  r[8] = cp * cr;
+}}
+#endif
+
 #if HEADING_FRAME
 /* a world vector in the frame turned by yaw about z */
 static void heading(const float v[3], float c, float s, float out[3]) {{
@@ -113,19 +156,47 @@ static void heading(const float v[3], float c, float s, float out[3]) {{
 #endif
 
 void quadcurr_policy_reset(quadcurr_policy_state_t *memory) {{
-  for (int i = 0; i < 4; ++i) memory->integral[i] = memory->previous_action[i] = 0.0f;
-  for (int i = 0; i < 3; ++i) memory->disturbance[i] = memory->previous_velocity[i] = memory->expected_acceleration[i] = 0.0f;
-  memory->stepped = 0.0f;
+  const quadcurr_policy_state_t zeros = {{0}};
+  *memory = zeros;
 }}
 
 void quadcurr_policy_step(quadcurr_policy_state_t *memory, const float state[12], const float target[4],
                           float rpm_out[4]) {{
   static float buffer_a[WIDEST], buffer_b[WIDEST];
   float *obs = buffer_a;
+  float goal[4] = {{target[0], target[1], target[2], target[3]}};
+#if OBSERVERS
+  float rotation[9], body_rates[3];
+  body_rotation(&state[3], rotation);
+  for (int i = 0; i < 3; ++i) body_rates[i] = rotation[i] * state[9] + rotation[3 + i] * state[10] + rotation[6 + i] * state[11];
+  if (memory->corrected > 0.5f) {{ /* what the last corrected RPMs did, against what they should have */
+#if LIFT /* (HORIZONTAL needs LIFT) */
+    float residual[3];
+    for (int i = 0; i < 3; ++i)
+      residual[i] = (state[6 + i] - memory->observed_velocity[i]) / CONTROL_DT - memory->expected_linear[i];
+    const float along = residual[0] * memory->observed_body_z[0] + residual[1] * memory->observed_body_z[1] +
+                        residual[2] * memory->observed_body_z[2];
+    memory->lift = clampf(memory->lift + LIFT_GAIN * (along - memory->lift), -LIFT_LIMIT, LIFT_LIMIT);
+#endif
+#if HORIZONTAL
+    for (int i = 0; i < 2; ++i)
+      memory->horizontal[i] = clampf(memory->horizontal[i] + LIFT_GAIN * (residual[i] - memory->horizontal[i]), -LIFT_LIMIT, LIFT_LIMIT);
+#endif
+#if TORQUE
+    for (int i = 0; i < 3; ++i) {{
+      const float angular = (body_rates[i] - memory->observed_rates[i]) / CONTROL_DT - memory->expected_angular[i];
+      memory->torque[i] = clampf(memory->torque[i] + TORQUE_GAIN * (angular - memory->torque[i]), -TORQUE_LIMIT, TORQUE_LIMIT);
+    }}
+#endif
+  }}
+#if HORIZONTAL
+  for (int i = 0; i < 2; ++i) goal[i] -= memory->horizontal[i] / STIFFNESS; /* lean into the force */
+#endif
+#endif
   float error[3];
   float length = 0.0f;
   for (int i = 0; i < 3; ++i) {{
-    error[i] = state[i] - target[i];
+    error[i] = state[i] - goal[i];
     length += error[i] * error[i];
   }}
   length = sqrtf(length);
@@ -136,7 +207,7 @@ void quadcurr_policy_step(quadcurr_policy_state_t *memory, const float state[12]
   }}
 #endif
   const float yaw = state[5];
-  const float yaw_error = wrapf(yaw - target[3]);
+  const float yaw_error = wrapf(yaw - goal[3]);
   float scaled[3];
   for (int i = 0; i < 3; ++i) scaled[i] = POSITION_SCALE * error[i];
   int n = 0;
@@ -227,6 +298,45 @@ void quadcurr_policy_step(quadcurr_policy_state_t *memory, const float state[12]
   memory->expected_acceleration[2] -= GRAVITY;
   memory->stepped = 1.0f;
 #endif
+#if OBSERVERS
+  {{ /* the motor correction: the collective thrust and body torques the estimates say are missing */
+    float wrench[4] = {{0.0f, 0.0f, 0.0f, 0.0f}}; /* thrust (N), torques (N m, body) */
+    for (int c = 0; c < 4; ++c) {{
+      const float thrust = QUADCURR_POLICY_KF * rpm_out[c] * rpm_out[c];
+      for (int r = 0; r < 4; ++r) wrench[r] += MIXER[4 * r + c] * thrust;
+    }}
+#if LIFT
+    wrench[0] -= VEHICLE_MASS * memory->lift;
+#endif
+#if TORQUE
+    for (int i = 0; i < 3; ++i) wrench[1 + i] -= INERTIA[i] * memory->torque[i];
+#endif
+    float thrusts[4], total = 0.0f;
+    for (int r = 0; r < 4; ++r) {{
+      float force = 0.0f;
+      for (int c = 0; c < 4; ++c) force += UNMIX[4 * r + c] * wrench[c];
+      rpm_out[r] = clampf(sqrtf((force > 0.0f ? force : 0.0f) / QUADCURR_POLICY_KF), 0.0f, MAX_RPM);
+      thrusts[r] = QUADCURR_POLICY_KF * rpm_out[r] * rpm_out[r];
+      total += thrusts[r];
+    }}
+    for (int i = 0; i < 3; ++i) {{ /* what they should do, checked at the next step */
+      memory->observed_velocity[i] = state[6 + i];
+      memory->observed_body_z[i] = rotation[3 * i + 2];
+      memory->expected_linear[i] = total / VEHICLE_MASS * rotation[3 * i + 2];
+      memory->observed_rates[i] = body_rates[i];
+      float torque = 0.0f;
+      for (int c = 0; c < 4; ++c) torque += MIXER[4 * (i + 1) + c] * thrusts[c];
+#if MOTOR_LAG /* the mean over the coming step of a first-order lag towards it */
+      const float start = memory->modelled_torque[i];
+      memory->modelled_torque[i] = torque + (start - torque) * MOTOR_DECAY;
+      torque += (start - torque) * MOTOR_MEAN;
+#endif
+      memory->expected_angular[i] = torque / INERTIA[i];
+    }}
+    memory->expected_linear[2] -= VEHICLE_GRAVITY;
+    memory->corrected = 1.0f;
+  }}
+#endif
 }}
 """
 
@@ -255,6 +365,37 @@ def _layer_calls(shapes: Iterable[tuple[int, int]]) -> str:
     return "\n".join(lines)
 
 
+def _correction_defines(c: CorrectionConstants | None) -> dict[str, str | int]:
+    """The motor correction's switches, constants and model arrays (all off without one)."""
+    if c is None:
+        names = ("lift_gain", "lift_limit", "torque_gain", "torque_limit", "motor_decay", "motor_mean", "stiffness")
+        return {"lift": 0, "horizontal": 0, "torque": 0, "motor_lag": 0, "correction_arrays": ""} | {
+            name: _float(0.0) for name in (*names, "mass", "vehicle_gravity")
+        }
+    arrays = [
+        "/* the motor correction's model: (thrust, torques) = MIXER . per-motor thrusts, and back */",
+        _array("MIXER", c.mixer),
+        _array("UNMIX", c.unmix),
+        _array("INERTIA", c.inertia),
+    ]
+    return {
+        "lift": int(c.lift),
+        "horizontal": int(c.horizontal),
+        "torque": int(c.torque),
+        "motor_lag": int(c.motor_decay > 0),
+        "correction_arrays": "\n".join(arrays),
+        "lift_gain": _float(c.lift_gain),
+        "lift_limit": _float(c.lift_limit),
+        "torque_gain": _float(c.torque_gain),
+        "torque_limit": _float(c.torque_limit),
+        "motor_decay": _float(c.motor_decay),
+        "motor_mean": _float(c.motor_mean),
+        "stiffness": _float(c.stiffness),
+        "mass": _float(c.mass),
+        "vehicle_gravity": _float(c.gravity),
+    }
+
+
 def render_c(policy: LearnedPolicy, contract: ExportContract, version: str) -> dict[str, str]:
     """``{file name: text}`` of the header and source for ``policy``."""
     header, settings = policy.header, policy.header.observation
@@ -263,6 +404,8 @@ def render_c(policy: LearnedPolicy, contract: ExportContract, version: str) -> d
         _array(f"W{i}", w) + "\n" + _array(f"B{i}", b) for i, (w, b) in enumerate(zip(policy.weights, policy.biases))
     )
     activation = {"tanh": "tanhf(x)", "relu": "(x) > 0.0f ? (x) : 0.0f"}[header.activation]
+    observers = header.action.observers
+    correction = None if observers is None else correction_constants(header.vehicle, observers, 1.0 / contract.control_hz)
     header_text = _HEADER.format(
         version=version,
         facts=facts,
@@ -273,6 +416,7 @@ def render_c(policy: LearnedPolicy, contract: ExportContract, version: str) -> d
         kf=_float(contract.kf),
         weight_bytes=4 * contract.weight_count,
         multiply_adds=contract.multiply_adds,
+        observers=int(correction is not None),
     )
     source_text = _SOURCE.format(
         version=version,
@@ -295,6 +439,7 @@ def render_c(policy: LearnedPolicy, contract: ExportContract, version: str) -> d
         max_rpm=_float(header.max_rpm),
         widest=max(settings.dim, *(w.shape[0] for w in policy.weights)),
         weights=weights,
+        **_correction_defines(correction),
         activation=activation,
         layers=_layer_calls(w.shape for w in policy.weights),
     )

@@ -21,7 +21,9 @@ from quadcurr.export.c_source import HEADER_NAME, SOURCE_NAME
 CFLAGS = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-O2")
 HARNESS = Path(__file__).resolve().parent / "harness.c"
 LIBRARY_NAME = "libquadcurr_policy.so"
-MEMORY_FLOATS = 18  # quadcurr_policy_state_t: integral[4], previous_action[4], the disturbance observer's 10
+MEMORY_FLOATS = (
+    43  # quadcurr_policy_state_t: integral[4], previous_action[4], the disturbance observer's 10, the motor correction's 25
+)
 
 
 def c_compiler() -> str:

@@ -11,6 +11,7 @@ import numpy as np
 
 from quadcurr.controllers.learned import LearnedPolicy
 from quadcurr.errors import PolicyLoadError
+from quadcurr.task.observers import ObserverSettings, mixer_matrix
 from quadcurr.vehicle import Vehicle
 
 STATE_LAYOUT = (
@@ -23,7 +24,64 @@ MEMORY_PARTS = {  # name: (floats, what they are), in the order they are kept
     "integral": (4, "integral of x y z (world) and yaw error"),
     "previous_action": (4, "previous action"),
     "disturbance": (10, "disturbance estimate (3, world), previous velocity (3), expected acceleration (3), stepped flag"),
+    "observers": (
+        25,
+        "motor correction: lift estimate (1, m/s^2 along body z), horizontal estimate (2, m/s^2, world), "
+        "torque estimate (3, rad/s^2, body), modelled motor torques (3, N m, body), previous velocity (3), "
+        "previous body z axis (3), expected acceleration (3), previous body rates (3), "
+        "expected angular acceleration (3), corrected flag",
+    ),
 }
+
+
+@dataclass(frozen=True)
+class CorrectionConstants:
+    """The numbers an exported motor correction (``MotorCorrection``) is built from, per step of
+    ``dt``: the C and ONNX exports both take them from here."""
+
+    lift: bool
+    horizontal: bool
+    torque: bool
+    mixer: np.ndarray  # (4, 4): (thrust, τx, τy, τz) = mixer · per-motor thrusts
+    unmix: np.ndarray  # its inverse
+    inertia: np.ndarray  # (3,) kg m², body axes
+    kf: float
+    mass: float
+    gravity: float
+    max_rpm: float
+    lift_gain: float  # min(1, dt / lift_tau)
+    lift_limit: float
+    torque_gain: float
+    torque_limit: float
+    motor_decay: float  # exp(−dt / motor_tau); 0 for instant motors
+    motor_mean: float  # (1 − decay) · motor_tau / dt: the lag's mean share over a step; 0 for instant motors
+    stiffness: float  # horizontal_stiffness (1 when the shift is off)
+
+
+def correction_constants(vehicle: Vehicle, settings: ObserverSettings, dt: float) -> CorrectionConstants:
+    """What :class:`~quadcurr.task.observers.MotorCorrection` computes with, for ``vehicle``."""
+    mixer = mixer_matrix(vehicle)
+    lagging = settings.motor_tau > 0
+    decay = float(np.exp(-dt / settings.motor_tau)) if lagging else 0.0
+    return CorrectionConstants(
+        lift=settings.lift_tau is not None,
+        horizontal=settings.horizontal_stiffness is not None,
+        torque=settings.torque_tau is not None,
+        mixer=mixer,
+        unmix=np.linalg.inv(mixer),
+        inertia=np.asarray(vehicle.inertia, dtype=np.float64),
+        kf=vehicle.kf,
+        mass=vehicle.mass,
+        gravity=vehicle.gravity,
+        max_rpm=vehicle.max_rpm,
+        lift_gain=min(1.0, dt / settings.lift_tau) if settings.lift_tau is not None else 0.0,
+        lift_limit=settings.lift_limit,
+        torque_gain=min(1.0, dt / settings.torque_tau) if settings.torque_tau is not None else 0.0,
+        torque_limit=settings.torque_limit,
+        motor_decay=decay,
+        motor_mean=(1.0 - decay) * settings.motor_tau / dt if lagging else 0.0,
+        stiffness=settings.horizontal_stiffness or 1.0,
+    )
 
 
 @dataclass(frozen=True)
@@ -40,6 +98,7 @@ class ExportContract:
     gravity: float | None  # m/s², for the disturbance observer's model
     weight_count: int
     multiply_adds: int
+    observers: dict[str, Any] | None = None  # the motor correction's settings (ObserverSettings), if any
 
     @property
     def memory_width(self) -> int:
@@ -56,6 +115,13 @@ class ExportContract:
             "control_hz": f"{self.control_hz:g}",
             "thrust_map": f"thrust per motor = {self.kf:.6g} N/RPM^2 * rpm^2",
             "memory": f"{self.memory_width} floats: {memory}; all zeros at the start of every flight (reset)",
+            "motor_correction": (
+                "none"
+                if self.observers is None
+                else "the RPMs are corrected after the policy by disturbance observers ("
+                + ", ".join(f"{k} {v}" for k, v in self.observers.items())
+                + "); the policy's own RPM band does not bound them"
+            ),
         }
 
     def as_json(self) -> dict[str, Any]:
@@ -76,13 +142,19 @@ def contract_for(policy: LearnedPolicy, vehicle: Vehicle, control_hz: int) -> Ex
         raise PolicyLoadError(
             f"the policy was trained on a vehicle hovering at {header.hover_rpm:.1f} RPM, vehicle {vehicle.name} hovers at {vehicle.hover_rpm:.1f}"
         )
+    observers = header.action.observers
+    if observers is not None and header.vehicle != vehicle:
+        raise PolicyLoadError(f"the policy's motor correction models its own vehicle, not vehicle {vehicle.name} as given")
     scale = header.action.scale
     low, high = (float(np.clip(header.hover_rpm * (1.0 + scale * a), 0.0, header.max_rpm)) for a in (-1.0, 1.0))
+    if observers is not None:  # the correction may command anything the motors can do
+        low, high = 0.0, float(header.max_rpm)
     observation = header.observation
     used = {
         "integral": observation.integral_gain > 0,
         "previous_action": observation.previous_action,
         "disturbance": observation.disturbance_tau is not None,
+        "observers": observers is not None,
     }
     memory = tuple(name for name in MEMORY_PARTS if used[name])
     return ExportContract(
@@ -96,4 +168,5 @@ def contract_for(policy: LearnedPolicy, vehicle: Vehicle, control_hz: int) -> Ex
         gravity=header.gravity,
         weight_count=sum(w.size + b.size for w, b in zip(policy.weights, policy.biases)),
         multiply_adds=sum(w.size for w in policy.weights),
+        observers=None if observers is None else asdict(observers),
     )

@@ -3,7 +3,7 @@
 Inputs ``state`` (N, 12) and ``target`` (N, 4), plus ``memory`` (N, M) for a policy with
 memory; outputs ``rpm`` (N, 4) and ``memory_out`` (N, M), which the caller feeds back as
 ``memory`` at the next step (zeros at the start of a flight). The graph repeats
-``PolicyMemory.observe`` and ``LearnedPolicy.__call__`` op for op; the yaw wrap is numpy's
+``PolicyMemory.observe``, ``LearnedPolicy.__call__`` and ``MotorCorrection`` op for op; the yaw wrap is numpy's
 (x + π) mod 2π − π, written with Floor since ONNX has no atan2.
 """
 
@@ -16,7 +16,7 @@ import onnx
 from onnx import TensorProto, helper, numpy_helper
 
 from quadcurr.controllers.learned import LearnedPolicy
-from quadcurr.export.contract import MEMORY_PARTS, ExportContract
+from quadcurr.export.contract import MEMORY_PARTS, CorrectionConstants, ExportContract, correction_constants
 
 OPSET = 17
 
@@ -57,14 +57,33 @@ class _Graph:
         new_y = self.op("Sub", self.op("Mul", cos, y), self.op("Mul", sin, x))
         return self.op("Concat", new_x, new_y, z, axis=1)
 
-    def body_z(self, euler: str) -> str:
-        """(N, 3) body z axis in the world frame for roll, pitch, yaw (R = Rz·Ry·Rx)."""
+    def rotation(self, euler: str) -> list[str]:
+        """The nine (N, 1) entries, row by row, of the body-to-world rotation R = Rz·Ry·Rx."""
         (cr, sr), (cp, sp), (cy, sy) = (
             (self.op("Cos", a), self.op("Sin", a)) for a in (self.columns(euler, i, i + 1) for i in range(3))
         )
-        x = self.op("Add", self.op("Mul", cy, self.op("Mul", sp, cr)), self.op("Mul", sy, sr))
-        y = self.op("Sub", self.op("Mul", sy, self.op("Mul", sp, cr)), self.op("Mul", cy, sr))
-        return self.op("Concat", x, y, self.op("Mul", cp, cr), axis=1)
+        mul, add, sub = (lambda a, b, kind=kind: self.op(kind, a, b) for kind in ("Mul", "Add", "Sub"))
+        return [
+            mul(cy, cp),
+            sub(mul(cy, mul(sp, sr)), mul(sy, cr)),
+            add(mul(cy, mul(sp, cr)), mul(sy, sr)),
+            mul(sy, cp),
+            add(mul(sy, mul(sp, sr)), mul(cy, cr)),
+            sub(mul(sy, mul(sp, cr)), mul(cy, sr)),
+            self.op("Neg", sp),
+            mul(cp, sr),
+            mul(cp, cr),
+        ]
+
+    def body_z(self, euler: str) -> str:
+        """(N, 3) body z axis in the world frame for roll, pitch, yaw."""
+        r = self.rotation(euler)
+        return self.op("Concat", r[2], r[5], r[8], axis=1)
+
+    def low_pass(self, estimate: str, residual: str, gain: float, limit: float, active: str) -> str:
+        """``LowPassResidual.update``: the estimate moved and clipped where ``active``."""
+        moved = self.op("Add", estimate, self.op("Mul", self.const(gain), self.op("Sub", residual, estimate)))
+        return self.op("Where", active, self.op("Clip", moved, self.const(-limit), self.const(limit)), estimate)
 
     def wrap(self, angle: str) -> str:
         two_pi = self.const(2.0 * np.pi)
@@ -77,13 +96,22 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
     """``policy`` as a checked ONNX model whose metadata states ``contract``."""
     settings, header = policy.header.observation, policy.header
     g = _Graph()
-    error = g.op("Sub", g.columns("state", 0, 3), g.columns("target", 0, 3))
+    offsets, start = {}, 0
+    for name in contract.memory:
+        offsets[name], start = start, start + MEMORY_PARTS[name][0]
+    correction = None
+    goal = "target"
+    if "observers" in contract.memory:
+        constants = correction_constants(header.vehicle, header.action.observers, 1.0 / contract.control_hz)
+        correction = _observe(g, constants, offsets["observers"], float(contract.control_hz))
+        goal = correction["goal"]
+    error = g.op("Sub", g.columns("state", 0, 3), g.columns(goal, 0, 3))
     if settings.clip_position is not None:
         clip = g.const(settings.clip_position)
         factor = g.op("Min", g.const(1.0), g.op("Div", clip, g.op("Max", g.norm(error), g.const(1e-12))))
         error = g.op("Mul", error, factor)
     yaw = g.columns("state", 5, 6)
-    yaw_error = g.wrap(g.op("Sub", yaw, g.columns("target", 3, 4)))
+    yaw_error = g.wrap(g.op("Sub", yaw, g.columns(goal, 3, 4)))
     roll_pitch = g.columns("state", 3, 5)
     velocity, rates = g.columns("state", 6, 9), g.columns("state", 9, 12)
     scaled = g.op("Mul", error, g.const(settings.position_scale))
@@ -100,9 +128,6 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
     else:
         parts = [scaled, roll_pitch, yaw_error, velocity, rates]
     memory_out: dict[str, str] = {}  # each memory part's next value, by name
-    offsets, start = {}, 0
-    for name in contract.memory:
-        offsets[name], start = start, start + MEMORY_PARTS[name][0]
     if "integral" in contract.memory:
         integrand = g.op("Concat", error, yaw_error, axis=1)
         if settings.integral_zone is not None:
@@ -142,7 +167,7 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
     if "previous_action" in contract.memory:
         memory_out["previous_action"] = action
     rpm = g.op("Mul", g.op("Add", g.const(1.0), g.op("Mul", action, g.const(header.action.scale))), g.const(header.hover_rpm))
-    rpm = g.op("Clip", rpm, g.const(0.0), g.const(header.max_rpm), out="rpm")
+    rpm = g.op("Clip", rpm, g.const(0.0), g.const(header.max_rpm))
     if "disturbance" in contract.memory:  # what these RPMs should do, checked at the next step
         ratio = g.op("Div", rpm, g.const(header.hover_rpm))
         sum_square = g.op("ReduceSum", g.op("Mul", ratio, ratio), g.const([1], np.int64), keepdims=1)
@@ -150,6 +175,9 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
         expected = g.op("Sub", g.op("Mul", lift, body_z), g.const([0.0, 0.0, contract.gravity]))
         ones = g.op("Add", g.op("Mul", stepped, g.const(0.0)), g.const(1.0))
         memory_out["disturbance"] = g.op("Concat", estimate, velocity, expected, ones, axis=1)
+    if correction is not None:
+        rpm, memory_out["observers"] = _correct(g, constants, correction, rpm, velocity)
+    g.op("Identity", rpm, out="rpm")
 
     def tensor(name: str, width: int) -> onnx.ValueInfoProto:
         return helper.make_tensor_value_info(name, TensorProto.FLOAT, ["N", width])
@@ -165,6 +193,98 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
     helper.set_model_props(model, contract.metadata())
     onnx.checker.check_model(model, full_check=True)
     return model
+
+
+def _observe(g: _Graph, c: CorrectionConstants, base: int, hz: float) -> dict[str, str]:
+    """``MotorCorrection.observe`` and ``shift``: the estimates after the step that ended at
+    ``state`` and the shifted target (``goal``), with what the correction needs later."""
+    part = {}
+    for name, (first, last) in {
+        "lift": (0, 1),
+        "horizontal": (1, 3),
+        "torque": (3, 6),
+        "modelled": (6, 9),
+        "velocity": (9, 12),
+        "body_z": (12, 15),
+        "expected_linear": (15, 18),
+        "rates": (18, 21),
+        "expected_angular": (21, 24),
+        "flag": (24, 25),
+    }.items():
+        part[name] = g.columns("memory", base + first, base + last)
+    r = g.rotation(g.columns("state", 3, 6))
+    w = [g.columns("state", 9 + j, 10 + j) for j in range(3)]
+    body_rates = g.op(
+        "Concat",
+        *(
+            g.op("Add", g.op("Add", g.op("Mul", r[i], w[0]), g.op("Mul", r[3 + i], w[1])), g.op("Mul", r[6 + i], w[2]))
+            for i in range(3)
+        ),
+        axis=1,
+    )
+    active = g.op("Greater", part["flag"], g.const(0.5))
+    velocity = g.columns("state", 6, 9)
+    residual = g.op("Sub", g.op("Mul", g.op("Sub", velocity, part["velocity"]), g.const(hz)), part["expected_linear"])
+    lift, horizontal, torque = part["lift"], part["horizontal"], part["torque"]
+    if c.lift:
+        along = g.op("ReduceSum", g.op("Mul", residual, part["body_z"]), g.const([1], np.int64), keepdims=1)
+        lift = g.low_pass(lift, along, c.lift_gain, c.lift_limit, active)
+    if c.horizontal:
+        horizontal = g.low_pass(horizontal, g.columns(residual, 0, 2), c.lift_gain, c.lift_limit, active)
+    if c.torque:
+        angular = g.op("Sub", g.op("Mul", g.op("Sub", body_rates, part["rates"]), g.const(hz)), part["expected_angular"])
+        torque = g.low_pass(torque, angular, c.torque_gain, c.torque_limit, active)
+    goal = "target"
+    if c.horizontal:
+        shift = g.op("MatMul", horizontal, g.const(np.eye(2, 4) / c.stiffness))  # (dx, dy, 0, 0) / stiffness
+        goal = g.op("Sub", "target", shift)
+    return {
+        "goal": goal,
+        "lift": lift,
+        "horizontal": horizontal,
+        "torque": torque,
+        "modelled": part["modelled"],
+        "rates": body_rates,
+        "body_z": g.op("Concat", r[2], r[5], r[8], axis=1),
+    }
+
+
+def _correct(g: _Graph, c: CorrectionConstants, seen: dict[str, str], rpm: str, velocity: str) -> tuple[str, str]:
+    """``MotorCorrection.__call__``: the corrected RPMs and the correction's memory out."""
+    thrust = g.op("Mul", g.op("Mul", rpm, rpm), g.const(c.kf))
+    wrench = g.op("MatMul", thrust, g.const(c.mixer.T))
+    missing = g.op("Concat", g.op("Mul", seen["lift"], g.const(c.mass)), g.op("Mul", seen["torque"], g.const(c.inertia)), axis=1)
+    wrench = g.op("Sub", wrench, missing)  # an estimate that is off stays zero
+    forces = g.op("Max", g.op("MatMul", wrench, g.const(c.unmix.T)), g.const(0.0))
+    corrected = g.op("Clip", g.op("Sqrt", g.op("Mul", forces, g.const(1.0 / c.kf))), g.const(0.0), g.const(c.max_rpm))
+    thrusts = g.op("Mul", g.op("Mul", corrected, corrected), g.const(c.kf))
+    total = g.op("ReduceSum", thrusts, g.const([1], np.int64), keepdims=1)
+    expected_linear = g.op(
+        "Sub", g.op("Mul", g.op("Mul", total, g.const(1.0 / c.mass)), seen["body_z"]), g.const([0.0, 0.0, c.gravity])
+    )
+    torques = g.op("MatMul", thrusts, g.const(c.mixer[1:].T))
+    modelled = seen["modelled"]
+    if c.motor_decay > 0:  # the mean over the coming step of a first-order lag towards the torques
+        lag = g.op("Sub", modelled, torques)
+        modelled = g.op("Add", torques, g.op("Mul", lag, g.const(c.motor_decay)))
+        torques = g.op("Add", torques, g.op("Mul", lag, g.const(c.motor_mean)))
+    expected_angular = g.op("Mul", torques, g.const(1.0 / c.inertia))
+    ones = g.op("Add", g.op("Mul", seen["lift"], g.const(0.0)), g.const(1.0))
+    memory = g.op(
+        "Concat",
+        seen["lift"],
+        seen["horizontal"],
+        seen["torque"],
+        modelled,
+        velocity,
+        seen["body_z"],
+        expected_linear,
+        seen["rates"],
+        expected_angular,
+        ones,
+        axis=1,
+    )
+    return corrected, memory
 
 
 class OnnxController:

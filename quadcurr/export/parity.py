@@ -14,6 +14,7 @@ import numpy as np
 
 from quadcurr.controllers.learned import LearnedPolicy
 
+RPM_FLOOR = 0.1  # of hover RPM: the smallest command whose error is taken relative to itself
 Step = Callable[[np.ndarray, np.ndarray], np.ndarray]  # (N, 12) states, (N, 4) targets → (N, 4) RPMs
 
 
@@ -37,7 +38,11 @@ def max_relative_error(
     policy: LearnedPolicy, exported: Step, reset: Callable[[int], None], n: int, steps: int, seed: int
 ) -> float:
     """The largest |RPM_export − RPM_policy| / RPM_policy over ``n`` drones flown ``steps``
-    random steps each, both reset first (float64 NumPy policy as the reference)."""
+    random steps each, both reset first (float64 NumPy policy as the reference). Commands
+    below a tenth of hover (only a motor correction gives them) are measured against a tenth
+    of hover: there float32's square root of a near-zero thrust is ill-conditioned, and the
+    thrust is under 1 % of hover's."""
+    floor = RPM_FLOOR * policy.header.hover_rpm
     rng = np.random.default_rng(seed)
     policy.reset(n)
     reset(n)
@@ -46,5 +51,5 @@ def max_relative_error(
         states, targets = random_inputs(rng, n)
         expected = policy(states, targets)
         got = exported(states, targets)
-        worst = max(worst, float(np.max(np.abs(got - expected) / np.maximum(np.abs(expected), 1.0))))
+        worst = max(worst, float(np.max(np.abs(got - expected) / np.maximum(np.abs(expected), floor))))
     return worst

@@ -44,10 +44,6 @@ def export_policy(
     """
     if fmt not in PARITY_TOLERANCE:
         raise ConfigError("format", f"must be onnx or c, got {fmt!r}")
-    if policy.header.action.observers is not None:
-        raise ExportError(
-            f"{source} corrects its RPMs with disturbance observers (action.observers), which the export does not carry yet"
-        )
     _check_destination(out, overwrite)
     contract = contract_for(policy, vehicle, control_hz)
     manifest: dict[str, Any] = {
