@@ -188,3 +188,13 @@ def test_observers_let_the_nominal_policy_hold_thrust_and_weight_offsets(compose
             flights = fly(make_simulator(vehicle, settings, 20), controller, starts, targets, 240, mismatch=mismatch)
             success[observed] = trial_metrics(flights.t, flights.states, flights.targets)["success"].mean()
         assert success[False] == 0 and success[True] >= 0.9, (corner, success)
+
+
+def test_a_correction_goes_on_a_policy_once_and_at_its_own_rate(vehicle, synthetic_policy) -> None:
+    corrected = load_policy().with_correction(ObserverSettings(), vehicle, 1 / 30)
+    assert corrected.name == "ppo_observed" and corrected.header.vehicle == vehicle
+    with pytest.raises(PolicyLoadError, match="corrects its RPMs itself"):
+        corrected.with_correction(ObserverSettings(), vehicle, 1 / 30)
+    with_memory = synthetic_policy("heading", memory=True)  # integrates over 1/30 s
+    with pytest.raises(PolicyLoadError, match="runs every"):
+        with_memory.with_correction(ObserverSettings(), vehicle, 1 / 60)
