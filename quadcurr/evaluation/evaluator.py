@@ -202,7 +202,7 @@ def score_evaluation(request: EvaluationRequest) -> tuple[Flights, pd.DataFrame,
     """Fly and score ``request``: the flights, one row per scored segment, and metrics.json."""
     flights, rows = _fly(request)
     policy = request.policy_source
-    if policy is None and isinstance(getattr(request.controller, "inner", request.controller), LearnedPolicy):
+    if policy is None and isinstance(request.controller, LearnedPolicy):
         policy = "shipped"
     metrics = {
         "scenario": request.scenario.name,
