@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import torch
 from omegaconf import DictConfig
 
 from quadcurr import load_policy
@@ -107,11 +108,11 @@ def test_a_checkpoint_with_other_networks_is_refused_by_name(final_zip: Path, tm
     stage = plan.stages[0]
     env = QuadVecEnv(stage.ppo.n_envs, plan.vehicle, plan.sim, stage.task, stage.domain, 0)
     with pytest.raises(CheckpointMismatch, match="bounded_mean"):
-        load_ppo(stock, env, stage.ppo, 0)
+        load_ppo(stock, env, stage.ppo, 0, stage.task.observation)
     # the exported policy keeps the networks it was trained with
     assert load_policy(stock).header.bounded_mean is False and load_policy(stock).header.activation == "relu"
     assert (
-        load_ppo(final_zip, env, stage.ppo, 0).num_timesteps
+        load_ppo(final_zip, env, stage.ppo, 0, stage.task.observation).num_timesteps
         == json.loads(zipfile.ZipFile(final_zip).read(METADATA))["num_timesteps"]
     )
 
@@ -152,3 +153,38 @@ def test_a_corrupt_policy_header_is_a_policy_load_error(final_zip: Path, tmp_pat
     np.savez(npz, header=np.array(json.dumps(header)), **arrays)
     with pytest.raises(PolicyLoadError, match="corrupt policy header"):
         load_policy(npz)
+
+
+def test_a_policy_fine_tuned_with_more_memory_starts_as_it_was(final_zip: Path, tmp_path: Path, composer) -> None:
+    """init_from a policy without the previous action into a stage that observes it: the new
+    inputs start with zero weights, so actor and critic answer as before whatever they hold."""
+    cfg = smoke(composer, tmp_path, f"init_from={final_zip}", "task.observation.previous_action=true")
+    plan = load_plan(cfg)
+    stage = plan.stages[0]
+    env = QuadVecEnv(stage.ppo.n_envs, plan.vehicle, plan.sim, stage.task, stage.domain, 0)
+    widened = load_ppo(final_zip, env, stage.ppo, 0, stage.task.observation)
+    plain = smoke(composer, tmp_path)
+    base = load_plan(plain).stages[0]
+    base_env = QuadVecEnv(base.ppo.n_envs, plan.vehicle, plan.sim, base.task, base.domain, 0)
+    original = load_ppo(final_zip, base_env, base.ppo, 0, base.task.observation)
+    width = base.task.observation.dim
+    obs = np.random.default_rng(0).normal(size=(64, stage.task.observation.dim)).astype(np.float32)
+    actions, _ = widened.predict(obs, deterministic=True)
+    expected, _ = original.predict(obs[:, :width], deterministic=True)
+    np.testing.assert_allclose(actions, expected, rtol=1e-6, atol=1e-6)
+    values = [
+        m.policy.predict_values(torch.as_tensor(o)).detach().numpy() for m, o in ((widened, obs), (original, obs[:, :width]))
+    ]
+    np.testing.assert_allclose(*values, rtol=1e-6, atol=1e-6)
+    summary = train(cfg, tmp_path / "tuned")  # and it trains on
+    assert summary["total_timesteps"] > 0 and load_policy(tmp_path / "tuned").header.observation.previous_action
+
+
+def test_a_policy_is_not_fine_tuned_on_less_than_it_observes(final_zip: Path, tmp_path: Path, composer) -> None:
+    train(smoke(composer, tmp_path, "task.observation.previous_action=true"), tmp_path / "memory")
+    with_memory = tmp_path / "memory" / "1_omega3" / "final.zip"
+    with pytest.raises(ConfigError) as info:
+        load_plan(smoke(composer, tmp_path, f"init_from={with_memory}"))
+    assert info.value.key == "init_from" and "it observes previous_action, which the stage does not" in str(info.value)
+    with pytest.raises(ConfigError, match="the relative state"):
+        load_plan(smoke(composer, tmp_path, f"init_from={final_zip}", "task.observation.kind=relative"))

@@ -102,8 +102,8 @@ def test_next_stage_starts_from_previous_final_policy(composer, tmp_path: Path, 
     loaded: list[dict] = []
     original = stage_module.load_ppo
 
-    def recording_load(path, env, settings, seed):
-        model = original(path, env, settings, seed)
+    def recording_load(path, env, settings, seed, observation):
+        model = original(path, env, settings, seed, observation)
         loaded.append(
             {
                 "path": Path(path),
@@ -285,9 +285,9 @@ def recorded_loads(monkeypatch) -> list[tuple[Path, int, int]]:
     loads: list[list] = []
     original_load, original_learn = stage_module.load_ppo, PPO.learn
 
-    def recording_load(path, env, settings, seed):  # type: ignore[no-untyped-def]
+    def recording_load(path, env, settings, seed, observation):  # type: ignore[no-untyped-def]
         loads.append([Path(path), seed, None])
-        return original_load(path, env, settings, seed)
+        return original_load(path, env, settings, seed, observation)
 
     def recording_learn(self, *args, **kwargs):  # type: ignore[no-untyped-def]
         loads[-1][2] = self.num_timesteps

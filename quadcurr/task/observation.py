@@ -70,9 +70,20 @@ class ObservationSettings:
         check_positive_or_null(self.clip_position, "clip_position")
 
     @property
+    def blocks(self) -> tuple[tuple[str, int], ...]:
+        """(name, width) of each part of the observation, in order: the state, then the memory."""
+        parts = [(self.kind, OBS_DIMS[self.kind])]
+        if self.integral_gain > 0:
+            parts.append(("integral", 4))
+        if self.previous_action:
+            parts.append(("previous_action", 4))
+        if self.disturbance_tau is not None:
+            parts.append(("disturbance", 3))
+        return tuple(parts)
+
+    @property
     def dim(self) -> int:
-        extra = (4 if self.integral_gain > 0 else 0) + (4 if self.previous_action else 0)
-        return OBS_DIMS[self.kind] + extra + (3 if self.disturbance_tau is not None else 0)
+        return sum(width for _, width in self.blocks)
 
     @property
     def has_memory(self) -> bool:

@@ -30,6 +30,7 @@ from quadcurr.tracking import TrackingSettings
 from quadcurr.training.autocurriculum import AutoCurriculum
 from quadcurr.training.objective import ObjectiveSettings
 from quadcurr.training.settings import PPOSettings, RunSettings, StopSettings
+from quadcurr.training.widening import observed_columns
 from quadcurr.vehicle import Vehicle
 
 TRAIN_KEYS = {
@@ -224,6 +225,10 @@ def _check_init_from(path: Path, first: Stage) -> None:
             "init_from",
             f"{path} has other networks than stage {first.name}'s ppo settings ({'; '.join(differ)}); set ppo.* to match",
         )
+    try:
+        observed_columns(path, read_metadata(path).policy_header, first.task.observation)
+    except PolicyLoadError as exc:
+        raise ConfigError("init_from", str(exc)) from None
 
 
 def _final_evaluation(cfg: Any, sim: SimSettings) -> FinalEvaluation | None:

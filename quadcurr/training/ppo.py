@@ -28,14 +28,16 @@ from quadcurr.controllers.checkpoint import (
 from quadcurr.controllers.learned import PolicyHeader
 from quadcurr.envs.vec_env import QuadVecEnv
 from quadcurr.errors import PolicyLoadError
+from quadcurr.task.observation import ObservationSettings
 from quadcurr.training.policy import BoundedMeanPolicy
 from quadcurr.training.settings import PPOSettings
+from quadcurr.training.widening import observed_columns, widen
 
 ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU}
 
 
 class CheckpointMismatch(PolicyLoadError):
-    """A checkpoint's networks differ from the ones the config asks for."""
+    """A checkpoint's networks (or observation) differ from the ones the config asks for."""
 
 
 def _hyperparameters(s: PPOSettings) -> dict[str, Any]:
@@ -66,19 +68,28 @@ def new_ppo(env: VecEnv, s: PPOSettings, seed: int) -> PPO:
     return _bootstrap_in_env(model)
 
 
-def load_ppo(path: Path, env: VecEnv, s: PPOSettings, seed: int) -> PPO:
+def load_ppo(path: Path, env: VecEnv, s: PPOSettings, seed: int, observation: ObservationSettings) -> PPO:
     """The learner saved at ``path`` — weights, optimizer state, step count — rebuilt from
     this stage's settings ``s`` on a new env; nothing stored in the file is executed. A
     checkpoint whose networks are not the ones ``s`` builds is refused, naming each setting
-    that differs."""
+    that differs; one that observes less memory than ``observation`` is widened
+    (:mod:`quadcurr.training.widening`)."""
     metadata = read_metadata(path)
     differ = s.network_differences(metadata.network)
     if differ:
         raise CheckpointMismatch(f"{path} was trained with other networks than these ppo settings ({'; '.join(differ)})")
+    try:
+        columns = observed_columns(path, metadata.policy_header, observation)
+    except PolicyLoadError as exc:
+        raise CheckpointMismatch(str(exc)) from None
     model = new_ppo(env, s, seed)
     try:
-        model.policy.load_state_dict(read_tensors(path, POLICY_TENSORS))
-        model.policy.optimizer.load_state_dict(read_tensors(path, OPTIMIZER_TENSORS))
+        policy_state, optimizer_state = read_tensors(path, POLICY_TENSORS), read_tensors(path, OPTIMIZER_TENSORS)
+        if columns is not None:
+            names = [name for name, _ in model.policy.named_parameters()]
+            widen(policy_state, optimizer_state, names, columns, observation.dim)
+        model.policy.load_state_dict(policy_state)
+        model.policy.optimizer.load_state_dict(optimizer_state)
     except (RuntimeError, ValueError, KeyError) as exc:
         raise CheckpointMismatch(f"{path} does not fit this stage's networks ({str(exc).splitlines()[0]})") from None
     model.num_timesteps = metadata.num_timesteps

@@ -143,10 +143,13 @@ class StageRun:
         env = QuadVecEnv(stage.ppo.n_envs, self.plan.vehicle, self.plan.sim, stage.task, domain, seed, dynamics)
         self.env = env
         if (self.stage_dir / CHECKPOINT).exists():  # resuming this attempt
-            self.model = load_ppo(self.stage_dir / CHECKPOINT, env, stage.ppo, seed)
+            self.model = load_ppo(self.stage_dir / CHECKPOINT, env, stage.ppo, seed, stage.task.observation)
         else:
             first = self.first_policy
-            self.model = new_ppo(env, stage.ppo, seed) if first is None else load_ppo(first, env, stage.ppo, seed)
+            if first is None:
+                self.model = new_ppo(env, stage.ppo, seed)
+            else:
+                self.model = load_ppo(first, env, stage.ppo, seed, stage.task.observation)
             self.model.num_timesteps = record.end_timesteps
         monitor = RolloutMonitor(self._at_start, self.after_rollout, env.task.max_steps, self._progress_bar_label())
         remaining = stage.stop.max_timesteps - self._attempt_timesteps
