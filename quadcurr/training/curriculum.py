@@ -209,26 +209,23 @@ def _stage_dynamics(cfg: DictConfig, stage_cfg: DictConfig, key: str, episode_s:
 
 
 def _check_init_from(path: Path, first: Stage) -> None:
-    """The checkpoint to fine-tune must exist, hold only plain tensors and JSON, and have the
-    first stage's networks."""
+    """The checkpoint to fine-tune must exist, hold only plain tensors and JSON, have the
+    first stage's networks and observe no more than it (more memory is widened into)."""
     if not path.is_file():
         raise ConfigError("init_from", f"no checkpoint at {path}")
     try:
-        saved = read_metadata(path).network
+        metadata = read_metadata(path)
         for member in (POLICY_TENSORS, OPTIMIZER_TENSORS):
             read_tensors(path, member)
+        observed_columns(path, metadata.policy_header, first.task.observation)
     except PolicyLoadError as exc:
         raise ConfigError("init_from", str(exc)) from None
-    differ = first.ppo.network_differences(saved)
+    differ = first.ppo.network_differences(metadata.network)
     if differ:
         raise ConfigError(
             "init_from",
             f"{path} has other networks than stage {first.name}'s ppo settings ({'; '.join(differ)}); set ppo.* to match",
         )
-    try:
-        observed_columns(path, read_metadata(path).policy_header, first.task.observation)
-    except PolicyLoadError as exc:
-        raise ConfigError("init_from", str(exc)) from None
 
 
 def _final_evaluation(cfg: Any, sim: SimSettings) -> FinalEvaluation | None:
