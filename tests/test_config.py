@@ -11,6 +11,7 @@ import pytest
 
 from quadcurr.config import load_domain, load_environment
 from quadcurr.errors import ConfigError
+from quadcurr.training.curriculum import load_plan
 
 
 def test_packaged_configs_compose_and_validate(composer) -> None:
@@ -133,3 +134,15 @@ def test_bench_reports_the_ppo_loop_against_its_update_ceiling(tmp_path: Path) -
         row = ppo[preset]
         assert row["samples_per_s"] > 0 and row["update_ceiling_samples_per_s"] > 0
         assert row["fraction_of_ceiling"] == pytest.approx(row["samples_per_s"] / row["update_ceiling_samples_per_s"])
+
+
+def test_ppo_quick_is_fast_with_the_searched_step(composer) -> None:
+    """The preset keeps fast's networks and rollout, so its checkpoints hand on to either."""
+    quick = load_plan(composer("train", ["ppo=quick", "curriculum=skip_omega2"])).stages[-1].ppo
+    fast = load_plan(composer("train", ["curriculum=skip_omega2"])).stages[-1].ppo
+    assert quick.network == fast.network and (quick.n_envs, quick.n_steps, quick.n_epochs) == (
+        fast.n_envs,
+        fast.n_steps,
+        fast.n_epochs,
+    )
+    assert (quick.learning_rate, quick.clip_range, quick.ent_coef) == (9.627577997559938e-4, 0.1257, 2.671044162657764e-3)
