@@ -258,3 +258,10 @@ def test_a_correction_is_exported_only_for_the_vehicle_it_models(vehicle) -> Non
     with pytest.raises(PolicyLoadError, match="models its own vehicle"):
         contract_for(corrected, other, 30)
     assert contract_for(corrected, vehicle, 30).observers == dataclasses.asdict(ObserverSettings())
+
+
+def test_the_onnx_correction_memory_is_the_contracts_part() -> None:
+    from quadcurr.export.contract import MEMORY_PARTS
+    from quadcurr.export.onnx_model import CORRECTION_MEMORY
+
+    assert sum(width for _, width in CORRECTION_MEMORY) == MEMORY_PARTS["observers"][0]

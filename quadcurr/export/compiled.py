@@ -17,13 +17,13 @@ import numpy as np
 from quadcurr.controllers.inputs import as_batch, batch_targets
 from quadcurr.errors import ExportError, PolicyLoadError
 from quadcurr.export.c_source import HEADER_NAME, SOURCE_NAME
+from quadcurr.export.contract import MEMORY_PARTS
 
 CFLAGS = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-O2")
 HARNESS = Path(__file__).resolve().parent / "harness.c"
 LIBRARY_NAME = "libquadcurr_policy.so"
-MEMORY_FLOATS = (
-    43  # quadcurr_policy_state_t: integral[4], previous_action[4], the disturbance observer's 10, the motor correction's 25
-)
+# quadcurr_policy_state_t holds every memory part, used or not, in MEMORY_PARTS' order
+MEMORY_FLOATS = sum(width for width, _ in MEMORY_PARTS.values())
 
 
 def c_compiler() -> str:

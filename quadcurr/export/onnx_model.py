@@ -19,6 +19,19 @@ from quadcurr.controllers.learned import LearnedPolicy
 from quadcurr.export.contract import MEMORY_PARTS, CorrectionConstants, ExportContract, correction_constants
 
 OPSET = 17
+# The motor correction's memory part (MEMORY_PARTS["observers"]), in order: name, floats.
+CORRECTION_MEMORY = (
+    ("lift", 1),
+    ("horizontal", 2),
+    ("torque", 3),
+    ("modelled", 3),
+    ("velocity", 3),
+    ("body_z", 3),
+    ("expected_linear", 3),
+    ("rates", 3),
+    ("expected_angular", 3),
+    ("flag", 1),
+)
 
 
 class _Graph:
@@ -198,20 +211,9 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
 def _observe(g: _Graph, c: CorrectionConstants, base: int, hz: float) -> dict[str, str]:
     """``MotorCorrection.observe`` and ``shift``: the estimates after the step that ended at
     ``state`` and the shifted target (``goal``), with what the correction needs later."""
-    part = {}
-    for name, (first, last) in {
-        "lift": (0, 1),
-        "horizontal": (1, 3),
-        "torque": (3, 6),
-        "modelled": (6, 9),
-        "velocity": (9, 12),
-        "body_z": (12, 15),
-        "expected_linear": (15, 18),
-        "rates": (18, 21),
-        "expected_angular": (21, 24),
-        "flag": (24, 25),
-    }.items():
-        part[name] = g.columns("memory", base + first, base + last)
+    part, first = {}, base
+    for name, width in CORRECTION_MEMORY:
+        part[name], first = g.columns("memory", first, first + width), first + width
     r = g.rotation(g.columns("state", 3, 6))
     w = [g.columns("state", 9 + j, 10 + j) for j in range(3)]
     body_rates = g.op(
@@ -270,21 +272,14 @@ def _correct(g: _Graph, c: CorrectionConstants, seen: dict[str, str], rpm: str, 
         torques = g.op("Add", torques, g.op("Mul", lag, g.const(c.motor_mean)))
     expected_angular = g.op("Mul", torques, g.const(1.0 / c.inertia))
     ones = g.op("Add", g.op("Mul", seen["lift"], g.const(0.0)), g.const(1.0))
-    memory = g.op(
-        "Concat",
-        seen["lift"],
-        seen["horizontal"],
-        seen["torque"],
-        modelled,
-        velocity,
-        seen["body_z"],
-        expected_linear,
-        seen["rates"],
-        expected_angular,
-        ones,
-        axis=1,
-    )
-    return corrected, memory
+    out = seen | {
+        "modelled": modelled,
+        "velocity": velocity,
+        "expected_linear": expected_linear,
+        "expected_angular": expected_angular,
+        "flag": ones,
+    }
+    return corrected, g.op("Concat", *(out[name] for name, _ in CORRECTION_MEMORY), axis=1)
 
 
 class OnnxController:
