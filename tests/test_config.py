@@ -32,6 +32,7 @@ def test_packaged_configs_compose_and_validate(composer) -> None:
         ("sim.control_hz=7", "sim.control_hz"),
         ("vehicle.mass=0", "vehicle.mass"),
         ("task.reward.delta_p=-0.1", "task.reward.delta_p"),
+        ("task.reward.action_rate_weight=-1", "task.reward.action_rate_weight"),
         ("+task.bogus=1", "task.bogus"),
         ("task.episode_s=fast", "task.episode_s"),
         ("task.observation.kind=pixels", "task.observation.kind"),

@@ -19,6 +19,7 @@ from quadcurr.envs.vec_env import QuadVecEnv
 from quadcurr.errors import ConfigError
 from quadcurr.evaluation.rollout import draw_mismatch, fly
 from quadcurr.sim import SimSettings, make_simulator
+from quadcurr.sim.perturbation import Perturbation
 from quadcurr.task.actions import ActionSettings
 from quadcurr.task.domains import InitDomain, PositionRegion
 from quadcurr.task.dynamics import load_dynamics
@@ -73,6 +74,21 @@ def test_a_single_number_fixes_a_value(composer) -> None:
     assert set(ranges.sample(np.random.default_rng(1), 10, 240).latency_steps) == {5}
 
 
+def test_a_nominal_share_of_the_drones_flies_the_model_itself(composer) -> None:
+    ranges = crazyflie(composer)
+    shared = crazyflie(composer, "dynamics.nominal_share=0.3")
+    p = shared.sample(np.random.default_rng(0), 5000, 240)
+    at_model = (p.motor_tau_up_s == 0) & (p.latency_steps == 0)
+    assert 0.27 < at_model.mean() < 0.33
+    nominal = Perturbation.nominal(int(at_model.sum()))
+    for name in ("mass_scale", "inertia_scale", "thrust_scale", "torque_scale", "motor_tau_down_s", "external_force_N"):
+        np.testing.assert_array_equal(getattr(p, name)[at_model], getattr(nominal, name), err_msg=name)
+    # The others are the draws without a share, drone for drone (the share draws after them).
+    plain = ranges.sample(np.random.default_rng(0), 5000, 240)
+    np.testing.assert_array_equal(p.thrust_scale[~at_model], plain.thrust_scale[~at_model])
+    np.testing.assert_array_equal(p.latency_steps[~at_model], plain.latency_steps[~at_model])
+
+
 @pytest.mark.parametrize(
     ("override", "key"),
     [
@@ -84,6 +100,7 @@ def test_a_single_number_fixes_a_value(composer) -> None:
         ("dynamics.observation_noise.position_m=-1", "dynamics.observation_noise.position_m"),
         ("+dynamics.wind=1", "dynamics.wind"),
         ("dynamics.spread=1.5", "dynamics.spread"),
+        ("dynamics.nominal_share=1", "dynamics.nominal_share"),
     ],
 )
 def test_bad_dynamics_fail_before_training_naming_the_key(composer, override: str, key: str) -> None:

@@ -52,6 +52,20 @@ def test_hover_at_target_runs_the_full_episode_then_truncates(backend: str) -> N
     env.close()
 
 
+def test_action_rate_is_measured_against_the_last_executed_action() -> None:
+    """Clipped as executed, and from zero (hover) after every reset."""
+    reward = dataclasses.replace(TaskSettings().reward, action_rate_weight=10.0)
+    penalised, paper = make_env(reward=reward), make_env()
+    actions = [np.array([2.0, 0.0, 0.0, 0.0]), np.array([0.5, 0.0, 0.0, 0.0]), np.array([0.5, 0.0, 0.0, 0.0])]
+    for episode in range(2):
+        penalised.reset(options={"state": AT_TARGET})
+        paper.reset(options={"state": AT_TARGET})
+        costs = [paper.step(a)[1] - penalised.step(a)[1] for a in actions]
+        assert costs == pytest.approx([10.0 * 1.0, 10.0 * 0.25, 0.0]), episode
+    penalised.close()
+    paper.close()
+
+
 def test_tilt_beyond_15_degrees_truncates(backend: str) -> None:
     env = make_env(backend)
     env.reset(options={"state": with_state(roll=np.radians(16))})

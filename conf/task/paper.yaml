@@ -33,3 +33,4 @@ reward:                   # R = 25 − 20·Te − 100·E + 20·S − 18·we
   delta_p: 0.025          # Δp, m
   delta_a: 0.001          # Δa, rad²
   angular_rate_term: delta  # delta: Σ(ω_{t−1} − ω_t)² (paper) | norm: ‖ω_t‖² (authors' code)
+  action_rate_weight: 0.0   # ours, not the paper's: R −= weight · Σ(a_t − a_{t−1})² (chatter costs)

@@ -25,6 +25,7 @@ def step_info(result: StepResult, i: int) -> dict[str, Any]:
         "exploration": float(terms.exploration[i]),
         "stability": float(terms.stability[i]),
         "angular_rate": float(terms.angular_rate[i]),
+        "action_rate": float(terms.action_rate[i]),
         "out_of_bounds": bool(terms.away[i]),
     }
 

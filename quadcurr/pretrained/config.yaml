@@ -72,6 +72,7 @@ task:
     delta_p: 0.025
     delta_a: 0.001
     angular_rate_term: delta
+    action_rate_weight: 0.0
 ppo:
   n_envs: 256
   n_steps: 64
@@ -127,6 +128,7 @@ dynamics:
     velocity_mps: 0.0
     rates_radps: 0.0
   spread: 1.0
+  nominal_share: 0.0
 curriculum:
   stages:
     warmup:

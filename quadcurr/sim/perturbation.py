@@ -67,6 +67,15 @@ class Perturbation:
     def subset(self, indices: np.ndarray) -> Perturbation:
         return Perturbation(*(np.asarray(getattr(self, f.name))[indices] for f in fields(self)))
 
+    def where(self, keep: np.ndarray, other: Perturbation) -> Perturbation:
+        """Per drone, this perturbation where ``keep`` (N,) is true, else ``other``'s."""
+
+        def pick(name: str) -> np.ndarray:
+            mine = np.asarray(getattr(self, name))
+            return np.where(keep.reshape((-1,) + (1,) * (mine.ndim - 1)), mine, getattr(other, name))
+
+        return Perturbation(*(pick(f.name) for f in fields(self)))
+
     def motor_alphas(self, physics_dt: float) -> tuple[np.ndarray, np.ndarray]:
         """Per drone, the fraction of the gap a motor closes in one physics step when speeding
         up and when slowing down: 1 − exp(−dt/τ), exactly 1 for τ = 0 (no lag)."""

@@ -124,9 +124,11 @@ class StabilizationTask:
             rpm = self.correction(self.seen, rpm)
         self.sim.step(rpm)
         states = self.sim.states()
+        executed = np.clip(actions, -1.0, 1.0)
         terms = compute_reward(
             states,
             self.prev_omega,
+            executed - self.memory.previous_action,
             self.targets,
             self.start_distance,
             self.height_bound,

@@ -8,6 +8,9 @@ of its propellers) times each motor's thrust draw (a weaker propeller also drags
 motors one rise and one fall time constant, the latency one draw (rounded to physics steps),
 the force one draw per world axis. ``spread`` shrinks every range towards the model (0: the
 model, 1: the ranges as written), so a curriculum can widen them stage by stage.
+``nominal_share`` of the drones fly the model itself (instant motors, no offsets, no force; the
+observation noise still applies): a policy trained where lagging motors smooth its commands
+otherwise loses the model it started from.
 ``conf/dynamics/nominal.yaml`` is no mismatch; ``conf/dynamics/crazyflie.yaml`` the spread of
 a stock Crazyflie 2.x.
 """
@@ -81,9 +84,11 @@ class DynamicsRanges:
     external_force_N: tuple[float, float]  # each world axis its own draw
     observation_noise: ObservationNoise
     spread: float  # 0: the model, 1: the ranges as written; noise scales with it too
+    nominal_share: float = 0.0  # of the drones drawn, those that fly the model's dynamics
 
     def __post_init__(self) -> None:
         check(0 <= self.spread <= 1, "spread", f"must lie in [0, 1], got {self.spread}")
+        check(0 <= self.nominal_share < 1, "nominal_share", f"must lie in [0, 1), got {self.nominal_share}")
         for name in RANGES:
             lo, hi = getattr(self, name)
             check(lo <= hi, name, f"min must not exceed max, got [{lo}, {hi}]")
@@ -122,7 +127,7 @@ class DynamicsRanges:
             return rng.uniform(lo, hi, shape)
 
         thrust = draw("thrust_scale", (n, 4))
-        return Perturbation(
+        drawn = Perturbation(
             mass_scale=draw("mass_scale", (n,)),
             inertia_scale=draw("inertia_scale", (n, 3)),
             thrust_scale=thrust,
@@ -132,6 +137,9 @@ class DynamicsRanges:
             latency_steps=np.rint(draw("latency_s", (n,)) * physics_hz).astype(np.int64),
             external_force_N=draw("external_force_N", (n, 3)),
         )
+        if self.nominal_share == 0:  # no further draw: the streams stay as they were without it
+            return drawn
+        return drawn.where(rng.random(n) >= self.nominal_share, Perturbation.nominal(n))
 
     def check_latency(self, episode_s: float, key: str) -> None:
         """Refuse a latency as long as the episode (or trial) it acts in."""

@@ -1,4 +1,9 @@
-"""The paper's reward R = 25 − 20·Te − 100·E + 20·S − 18·we, term by term, batched."""
+"""The paper's reward R = 25 − 20·Te − 100·E + 20·S − 18·we, term by term, batched.
+
+One term is ours, off by default: ``action_rate_weight`` · Σ(a_t − a_{t−1})², the change of the
+executed action over the step. A policy trained where lagging motors smooth its commands learns
+to chatter them, which instant motors turn into a limit cycle; the term makes chatter cost.
+"""
 
 from __future__ import annotations
 
@@ -34,9 +39,10 @@ class RewardSettings:
     delta_a: float = 0.001  # rad², Δa: stability bound on roll² + pitch²
     # "delta" is the paper's Σ(ω_{t−1} − ω_t)²; "norm" the authors' code's ‖ω_t‖².
     angular_rate_term: Literal["delta", "norm"] = "delta"
+    action_rate_weight: float = 0.0  # ours, not the paper's: − weight · Σ(a_t − a_{t−1})²
 
     def __post_init__(self) -> None:
-        for name in ("delta_r", "delta_h", "delta_p", "delta_a", "yaw_weight"):
+        for name in ("delta_r", "delta_h", "delta_p", "delta_a", "yaw_weight", "action_rate_weight"):
             check(getattr(self, name) >= 0, name, f"must be non-negative, got {getattr(self, name)}")
 
 
@@ -48,6 +54,7 @@ class RewardTerms:
     exploration: np.ndarray  # E
     stability: np.ndarray  # S
     angular_rate: np.ndarray  # we
+    action_rate: np.ndarray  # Σ(a_t − a_{t−1})²
     away: np.ndarray  # bool: outside the exploration region
     total: np.ndarray  # R
 
@@ -62,6 +69,7 @@ def exploration_height(start_z: np.ndarray, target_z: np.ndarray, settings: Rewa
 def compute_reward(
     states: np.ndarray,
     prev_omega: np.ndarray,
+    action_change: np.ndarray,
     targets: np.ndarray,
     start_distance: np.ndarray,
     height_bound: np.ndarray,
@@ -70,7 +78,8 @@ def compute_reward(
     """Reward of (N, 12) ``states`` against (N, 4) ``targets`` (x, y, z, yaw in rad).
 
     ``start_distance`` is d(i, T) of each episode and ``height_bound`` its
-    :func:`exploration_height`; ``prev_omega`` the (N, 3) angular velocity one step before.
+    :func:`exploration_height`; ``prev_omega`` the (N, 3) angular velocity one step before;
+    ``action_change`` the (N, 4) executed action minus the one before.
     """
     distance = np.linalg.norm(states[:, POS] - targets[:, :3], axis=1)
     yaw_error = np.abs(wrap_angle(states[:, EULER][:, 2] - targets[:, 3]))
@@ -85,6 +94,7 @@ def compute_reward(
         angular_rate = np.sum((prev_omega - omega) ** 2, axis=1)
     else:
         angular_rate = np.sum(omega**2, axis=1)
+    action_rate = np.sum(action_change**2, axis=1)
     total = (
         settings.constant
         - settings.target_weight * target_error
@@ -92,4 +102,6 @@ def compute_reward(
         + settings.stability_weight * stability
         - settings.angular_rate_weight * angular_rate
     )
-    return RewardTerms(target_error, exploration, stability, angular_rate, away, total)
+    if settings.action_rate_weight > 0:  # else R is the paper's to the bit
+        total = total - settings.action_rate_weight * action_rate
+    return RewardTerms(target_error, exploration, stability, angular_rate, action_rate, away, total)
