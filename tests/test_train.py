@@ -128,6 +128,25 @@ def test_next_stage_starts_from_previous_final_policy(composer, tmp_path: Path, 
     assert loaded[0]["num_timesteps"] == stage1.num_timesteps
 
 
+def test_a_later_stage_may_observe_more_memory(composer, tmp_path: Path) -> None:
+    """Ω3 adds the previous action to what Ω1 saw: Ω1's policy is widened into it."""
+    run_dir = tmp_path / "run"
+    cfg = smoke_cfg(
+        composer,
+        tmp_path,
+        "curriculum=skip_omega2",
+        "curriculum.warmup=false",
+        "mlflow.enabled=false",
+        "+curriculum.stages.omega3.task.observation.previous_action=true",
+    )
+    train(cfg, run_dir)
+    widths = {}
+    for stage in ("1_omega1", "2_omega3"):
+        weights = PPO.load(run_dir / stage / "final.zip", device="cpu").policy.state_dict()
+        widths[stage] = weights["mlp_extractor.policy_net.0.weight"].shape[1]
+    assert widths == {"1_omega1": 13, "2_omega3": 17}
+
+
 @pytest.mark.parametrize(
     ("override", "key"),
     [
@@ -148,6 +167,7 @@ def test_next_stage_starts_from_previous_final_policy(composer, tmp_path: Path, 
         ("evaluation.scenario.seconds=0.5", "evaluation.scenario.seconds"),
         ("sim.backend=pybullet", "sim.backend"),
         ("+curriculum.stages.omega3.task.observation.kind=paper", "curriculum.stages.omega3.task.observation"),
+        ("+curriculum.stages.omega1.task.observation.previous_action=true", "curriculum.stages.omega2.task.observation"),
         ("curriculum.stages.omega1.stop.attempts=0", "curriculum.stages.omega1.stop.attempts"),
         ("task.observation.position_scale=0", "task.observation.position_scale"),
         ("objective.metric=speed", "objective.metric"),

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
+from itertools import pairwise
 from pathlib import Path
 from typing import Any, Literal
 
@@ -30,7 +31,7 @@ from quadcurr.tracking import TrackingSettings
 from quadcurr.training.autocurriculum import AutoCurriculum
 from quadcurr.training.objective import ObjectiveSettings
 from quadcurr.training.settings import PPOSettings, RunSettings, StopSettings
-from quadcurr.training.widening import observed_columns
+from quadcurr.training.widening import added_columns, observed_columns
 from quadcurr.vehicle import Vehicle
 
 TRAIN_KEYS = {
@@ -183,9 +184,13 @@ def _load_stages(cfg: DictConfig, stages_cfg: Any, budget: Budget) -> tuple[Stag
     if not stages:
         raise ConfigError("curriculum.stages", "every stage is disabled")
     first = stages[0]
-    for stage in stages[1:]:
-        if stage.task.observation.dim != first.task.observation.dim:
-            raise ConfigError(f"curriculum.stages.{stage.name}.task.observation", "all stages must observe the same")
+    for before, stage in pairwise(stages):
+        try:  # a stage may add memory to what the one before observes (its inputs are widened into)
+            added_columns(before.task.observation, stage.task.observation)
+        except ValueError as exc:
+            raise ConfigError(
+                f"curriculum.stages.{stage.name}.task.observation", f"cannot go on from stage {before.name}'s policy: {exc}"
+            ) from None
         for setting, value in stage.ppo.network.items():
             if value != first.ppo.network[setting]:
                 raise ConfigError(
