@@ -18,7 +18,7 @@ from quadcurr.training.curriculum import load_plan
 from quadcurr.training.runner import train
 from quadcurr.training.stage import plateau_reached
 
-CURRICULA = ["three_stage", "one_stage", "skip_omega1", "skip_omega2", "auto"]
+CURRICULA = ["three_stage", "one_stage", "skip_omega1", "skip_omega2", "auto", "sim2real"]
 
 
 def smoke_cfg(composer, tmp_path: Path, *overrides: str) -> DictConfig:
