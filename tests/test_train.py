@@ -28,6 +28,11 @@ def smoke_cfg(composer, tmp_path: Path, *overrides: str) -> DictConfig:
     )
 
 
+def omega1_omega3_cfg(composer, tmp_path: Path, *overrides: str) -> DictConfig:
+    """Two short stages (Ω1, then Ω3 from its policy), nothing logged to MLflow."""
+    return smoke_cfg(composer, tmp_path, "curriculum=skip_omega2", "curriculum.warmup=false", "mlflow.enabled=false", *overrides)
+
+
 def mlflow_runs(tmp_path: Path) -> list:
     from mlflow.tracking import MlflowClient
 
@@ -116,7 +121,7 @@ def test_next_stage_starts_from_previous_final_policy(composer, tmp_path: Path, 
 
     monkeypatch.setattr(stage_module, "load_ppo", recording_load)
     run_dir = tmp_path / "run"
-    train(smoke_cfg(composer, tmp_path, "curriculum=skip_omega2", "curriculum.warmup=false", "mlflow.enabled=false"), run_dir)
+    train(omega1_omega3_cfg(composer, tmp_path), run_dir)
     assert len(loaded) == 1 and loaded[0]["path"] == run_dir / "1_omega1" / "final.zip"
     stage1 = PPO.load(run_dir / "1_omega1" / "final.zip", device="cpu")
     for key, value in stage1.policy.state_dict().items():
@@ -131,15 +136,7 @@ def test_next_stage_starts_from_previous_final_policy(composer, tmp_path: Path, 
 def test_a_later_stage_may_observe_more_memory(composer, tmp_path: Path) -> None:
     """Ω3 adds the previous action to what Ω1 saw: Ω1's policy is widened into it."""
     run_dir = tmp_path / "run"
-    cfg = smoke_cfg(
-        composer,
-        tmp_path,
-        "curriculum=skip_omega2",
-        "curriculum.warmup=false",
-        "mlflow.enabled=false",
-        "+curriculum.stages.omega3.task.observation.previous_action=true",
-    )
-    train(cfg, run_dir)
+    train(omega1_omega3_cfg(composer, tmp_path, "+curriculum.stages.omega3.task.observation.previous_action=true"), run_dir)
     widths = {}
     for stage in ("1_omega1", "2_omega3"):
         weights = PPO.load(run_dir / stage / "final.zip", device="cpu").policy.state_dict()
@@ -412,15 +409,7 @@ def test_resume_after_a_kill_between_attempts_starts_the_new_attempt_afresh(
 def test_every_stage_runs_with_its_own_torch_threads(composer, tmp_path: Path, monkeypatch) -> None:
     calls: list[int] = []
     monkeypatch.setattr(stage_module.torch, "set_num_threads", calls.append)
-    cfg = smoke_cfg(
-        composer,
-        tmp_path,
-        "curriculum=skip_omega2",
-        "curriculum.warmup=false",
-        "mlflow.enabled=false",
-        "evaluation.enabled=false",
-        "+curriculum.stages.omega3.ppo.torch_threads=2",
-    )
+    cfg = omega1_omega3_cfg(composer, tmp_path, "evaluation.enabled=false", "+curriculum.stages.omega3.ppo.torch_threads=2")
     train(cfg, tmp_path / "run")
     assert calls == [1, 2]
 
