@@ -25,7 +25,8 @@ mlflow:
   enabled: true
 objective:                # what the job returns to a sweeper (Optuna tunes on it)
   metric: samples_to_spec # samples_to_spec (minimize; never met: +inf) | final_success (maximize)
-  seeds: null             # a list: train once per seed, return the median (one trial, several seeds)
+  seeds: null             # a list: train once per seed, return their aggregate (one trial, several seeds)
+  aggregate: median       # median | worst (the most samples, the lowest success): every seed must hold
 
 # Learning-side choices (measured: docs/results-2026-12-14.md); the reward and the stages
 # stay the paper's.

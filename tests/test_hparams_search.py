@@ -3,6 +3,7 @@ objective, the study recorded beside the MLflow runs and resumable."""
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import subprocess
@@ -128,19 +129,29 @@ def test_the_objective_over_seeds_is_the_median_and_never_is_worst() -> None:
     never = {"time_to_spec": None}
     assert run_value(never, "samples_to_spec") == math.inf
     assert run_value({"time_to_spec": {"samples": 5e6, "wall_clock_s": 100.0}}, "samples_to_spec") == 5e6
-    assert trial_value([4e6, math.inf, 6e6]) == 6e6  # one seed's failure does not decide the trial
-    assert trial_value([4e6, math.inf, math.inf]) == math.inf  # most failing does
+    median = functools.partial(trial_value, metric="samples_to_spec", aggregate="median")
+    assert median([4e6, math.inf, 6e6]) == 6e6  # one seed's failure does not decide the trial
+    assert median([4e6, math.inf, math.inf]) == math.inf  # most failing does
     with pytest.raises(ValueError, match="no final evaluation"):
         run_value({"time_to_spec": None}, "final_success")
 
 
-def test_a_trial_stops_training_seeds_once_its_median_is_never() -> None:
-    from quadcurr.training.objective import median_is_never
+def test_the_worst_seed_is_the_most_samples_or_the_lowest_success() -> None:
+    assert trial_value([4e6, 7e6, 6e6], "samples_to_spec", "worst") == 7e6
+    assert trial_value([4e6, math.inf, 6e6], "samples_to_spec", "worst") == math.inf  # one failure decides it
+    assert trial_value([0.97, 0.91, 0.99], "final_success", "worst") == 0.91
 
-    assert not median_is_never([math.inf], seeds=3)
-    assert median_is_never([math.inf, math.inf], seeds=3)
-    assert trial_value([math.inf, math.inf, math.inf]) == math.inf  # what the skipped seed is counted as
-    assert median_is_never([math.inf, math.inf], seeds=4)  # (b + inf) / 2 for any b
-    assert trial_value([1e6, 2e6, math.inf, math.inf]) == math.inf
-    assert not median_is_never([math.inf, 5e6], seeds=4)
-    assert not median_is_never([0.0, 0.0], seeds=3)  # final_success never counts as never
+
+def test_a_trial_stops_training_seeds_once_its_value_is_never() -> None:
+    from quadcurr.training.objective import never_whatever_the_rest as decided
+
+    median = functools.partial(trial_value, metric="samples_to_spec", aggregate="median")
+    assert not decided([math.inf], 3, "median")
+    assert decided([math.inf, math.inf], 3, "median")
+    assert median([math.inf, math.inf, math.inf]) == math.inf  # what the skipped seed is counted as
+    assert decided([math.inf, math.inf], 4, "median")  # (b + inf) / 2 for any b
+    assert median([1e6, 2e6, math.inf, math.inf]) == math.inf
+    assert not decided([math.inf, 5e6], 4, "median")
+    assert not decided([0.0, 0.0], 3, "median")  # final_success never counts as never
+    assert decided([3e6, math.inf], 5, "worst") and not decided([3e6, 4e6], 5, "worst")
+    assert not decided([0.0], 3, "worst")

@@ -39,7 +39,7 @@ def _train(cfg: DictConfig) -> float:
 
 def _train_objective(cfg: DictConfig, out: Path, tags: dict[str, str]) -> float:
     from quadcurr.training.curriculum import load_plan
-    from quadcurr.training.objective import as_json_number, median_is_never, run_value, trial_value
+    from quadcurr.training.objective import as_json_number, never_whatever_the_rest, run_value, trial_value
     from quadcurr.training.runner import train
 
     objective = load_plan(cfg).objective  # the whole config is checked before any seed trains
@@ -57,18 +57,20 @@ def _train_objective(cfg: DictConfig, out: Path, tags: dict[str, str]) -> float:
         summary = train(cfg, out / f"seed{seed}", tags | {"seed": str(seed)})
         values[seed] = run_value(summary, objective.metric)
         print(f"seed {seed}: {objective.metric} {values[seed]}")
-        if median_is_never(values.values(), len(objective.seeds)):
-            print(f"the median is +inf whatever the rest give: seeds {objective.seeds[len(values) :]} skipped")
+        if never_whatever_the_rest(values.values(), len(objective.seeds), objective.aggregate):
+            print(f"the {objective.aggregate} is +inf whatever the rest give: seeds {objective.seeds[len(values) :]} skipped")
             break
-    value = trial_value(list(values.values()) + [math.inf] * (len(objective.seeds) - len(values)))
+    skipped = [math.inf] * (len(objective.seeds) - len(values))
+    value = trial_value(list(values.values()) + skipped, objective.metric, objective.aggregate)
     record = {
         "metric": objective.metric,
+        "aggregate": objective.aggregate,
         "value": as_json_number(value),
         "seeds": {str(s): as_json_number(v) for s, v in values.items()},
-        "skipped": list(objective.seeds[len(values) :]),  # counted as never: the median was decided
+        "skipped": list(objective.seeds[len(values) :]),  # counted as never: the value was decided
     }
     (out / OBJECTIVE_FILE).write_text(json.dumps(record, indent=2))
-    print(f"done: {objective.metric} median {value} over seeds {list(objective.seeds)}")
+    print(f"done: {objective.metric} {objective.aggregate} {value} over seeds {list(objective.seeds)}")
     return value
 
 

@@ -278,6 +278,7 @@ mlflow:
 objective:
   metric: samples_to_spec
   seeds: null
+  aggregate: median
 budget:
   stop:
     spec:

@@ -3,7 +3,9 @@
 Hydra's Optuna sweeper tunes on the value the job returns. Tuning RL on one seed tunes to that
 seed's luck — between seeds of one setting, samples-to-spec varies by a third or more
 (docs/results-2026-12-14.md) — so ``objective.seeds`` makes one job (one Optuna trial) train
-the same config once per seed and return the median:
+the same config once per seed and return the median (``aggregate: median``) or the worst seed
+(``aggregate: worst``: a default must hold on every seed, and the median lets a setting that
+fails one seed in three win):
 
 - ``samples_to_spec`` (minimize): cumulative samples at which the curriculum's target stage
   first met its spec check; a run that never met it counts as +inf, worse than any that did;
@@ -27,6 +29,7 @@ from quadcurr.configtools import check
 class ObjectiveSettings:
     metric: Literal["samples_to_spec", "final_success"] = "samples_to_spec"
     seeds: tuple[int, ...] | None = None  # None: the run's own seed only
+    aggregate: Literal["median", "worst"] = "median"  # over the seeds
 
     def __post_init__(self) -> None:
         if self.seeds is not None:
@@ -45,16 +48,22 @@ def run_value(summary: Mapping[str, Any], metric: str) -> float:
     return float(evaluation["success_rate"])
 
 
-def trial_value(values: Iterable[float]) -> float:
-    """The median over a trial's seeds (+inf if at least half of them never met the spec)."""
-    return float(np.median(np.asarray(list(values), dtype=float)))
+def trial_value(values: Iterable[float], metric: str, aggregate: str) -> float:
+    """The median over a trial's seeds (+inf if at least half of them never met the spec), or
+    the worst of them: the most samples, or the lowest final success."""
+    array = np.asarray(list(values), dtype=float)
+    if aggregate == "median":
+        return float(np.median(array))
+    return float(array.max() if metric == "samples_to_spec" else array.min())
 
 
-def median_is_never(values: Iterable[float], seeds: int) -> bool:
-    """Whether the median over ``seeds`` is +inf already, whatever the seeds not run yet give
-    (a search need not train them): the middle value — for an even number the upper of the
-    two middle ones — is +inf once half the seeds, rounded up, never met the spec."""
-    return sum(math.isinf(v) and v > 0 for v in values) >= math.ceil(seeds / 2)
+def never_whatever_the_rest(values: Iterable[float], seeds: int, aggregate: str) -> bool:
+    """Whether the trial's value over ``seeds`` is +inf already, whatever the seeds not run yet
+    give (a search need not train them): the worst is +inf once one seed never met the spec;
+    the median — the middle value, for an even number the upper of the two middle ones — once
+    half the seeds, rounded up, never did."""
+    never = sum(math.isinf(v) and v > 0 for v in values)
+    return never >= (1 if aggregate == "worst" else math.ceil(seeds / 2))
 
 
 def as_json_number(value: float) -> float | None:
