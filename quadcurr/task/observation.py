@@ -168,7 +168,8 @@ class PolicyMemory:
         return yaw_rotation(states[:, EULER][:, 2], observed) if self.settings.kind == "heading" else observed
 
     def record(self, actions: np.ndarray) -> None:
-        """The actions (clipped to [−1, 1], as executed) all N drones just took."""
+        """The actions (clipped to [−1, 1], as executed) all N drones just took; kept whether
+        observed or not, since the reward's action change is measured from it."""
         self.previous_action[:] = np.clip(actions, -1.0, 1.0)
         if self.lift is not None and self.settings.disturbance_tau is not None:
             lift = self.lift.acceleration(actions)[:, None] * self.body_z
