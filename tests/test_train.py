@@ -19,6 +19,12 @@ from quadcurr.training.runner import train
 from quadcurr.training.stage import plateau_reached
 
 CURRICULA = ["three_stage", "one_stage", "skip_omega1", "skip_omega2", "auto", "sim2real"]
+SPEC = "+budget.stop.spec={every:2048,trials:4,seconds:8.0,success_rate:1.0,keep_best:true}"
+# a spec check, and check sets for it: the model and slow motors
+CHECK_SETS = (
+    "+dynamics@curriculum.stages.omega3.check_dynamics.model=nominal",
+    "+dynamics@curriculum.stages.omega3.check_dynamics.slow=slow_motors",
+)
 
 
 def smoke_cfg(composer, tmp_path: Path, *overrides: str) -> DictConfig:
@@ -171,6 +177,16 @@ def test_a_later_stage_may_observe_more_memory(composer, tmp_path: Path) -> None
         ("objective.seeds=[0,0]", "objective.seeds"),
         ("objective.seeds=[]", "objective.seeds"),
         ("objective.metric=final_success evaluation.enabled=false", "objective.metric"),
+        ("curriculum=sim2real", "curriculum.stages.lag_memory.check_dynamics"),  # (budget=smoke: no spec check)
+        (
+            f"curriculum=one_stage {SPEC} {CHECK_SETS[1]} curriculum.stages.omega3.check_dynamics.slow.motor_tau_up_s=-1",
+            "curriculum.stages.omega3.check_dynamics.slow.motor_tau_up_s",
+        ),
+        (
+            f"curriculum=one_stage {SPEC} {CHECK_SETS[1]} curriculum.stages.omega3.check_dynamics.slow.latency_s=5",
+            "curriculum.stages.omega3.check_dynamics.slow.latency_s",
+        ),
+        (f"curriculum=one_stage {SPEC} +curriculum.stages.omega3.check_dynamics={{}}", "curriculum.stages.omega3.check_dynamics"),
     ],
 )
 def test_bad_training_configs_fail_before_anything_is_written(composer, tmp_path: Path, override: str, key: str) -> None:
@@ -268,6 +284,53 @@ def test_a_stage_hands_on_its_best_evaluated_policy(composer, tmp_path: Path, mo
     assert not any(np.array_equal(seen[1][0], later[0]) for later in seen[2:]), "training went on after the best"
     progress = json.loads((tmp_path / "run" / "progress.json").read_text())
     assert progress["stages"][0]["best_score"][0] == 0.9
+
+
+def test_the_spec_check_flies_each_check_set_and_keeps_the_best_worst_case(composer, tmp_path: Path, monkeypatch) -> None:
+    """With check sets, each check flies the stage's domain once per set (not the training
+    draws) and scores the worst set: keep-best hands on the second policy (worst 0.5), not
+    the third, which the model alone would have picked (0.99)."""
+    from quadcurr.controllers.loading import load_policy
+
+    slow = [0.1, 0.5, 0.2, 0.3, 0.3]  # the start, three periodic checks, the end
+    scores = {"nominal": iter([0.95, 0.6, 0.99, 0.9, 0.9]), "slow_motors": iter(slow)}
+    seen: list[list[np.ndarray]] = []
+    flown: list = []
+
+    def scripted(plan, stage, policy, at=None):  # type: ignore[no-untyped-def]
+        flown.append(at)
+        if at[1].name == "nominal":
+            seen.append([w.copy() for w in policy.weights])
+        return {
+            "eval/success_rate": next(scores[at[1].name], 0.0),
+            "eval/pos_error_m_median": 0.1,
+            "eval/yaw_error_deg_median": 1.0,
+        }
+
+    monkeypatch.setattr(stage_module, "spec_success_rate", scripted)
+    cfg = smoke_cfg(
+        composer,
+        tmp_path,
+        "curriculum=one_stage",
+        "evaluation.enabled=false",
+        "budget.stop.max_timesteps=6144",
+        SPEC,
+        *CHECK_SETS,
+    )
+    train(cfg, tmp_path / "run")
+    stage = load_plan(cfg).stages[0]
+    assert [(d, n) for d, _, n in flown] == [(stage.domain, 4)] * 10
+    assert [dynamics.motor_tau_up_s for _, dynamics, _ in flown] == [(0.0, 0.0), (0.1, 0.1)] * 5
+    final = load_policy(tmp_path / "run" / "1_omega3" / "final.zip")
+    for expected, got in zip(seen[1], final.weights):
+        np.testing.assert_array_equal(expected, got)
+    progress = json.loads((tmp_path / "run" / "progress.json").read_text())
+    assert progress["stages"][0]["best_score"][0] == 0.5
+    from mlflow.tracking import MlflowClient
+
+    child = next(r for r in mlflow_runs(tmp_path) if r.data.tags.get("mlflow.parentRunId"))
+    history = MlflowClient(f"sqlite:///{tmp_path}/mlflow.db").get_metric_history(child.info.run_id, "eval/slow/success_rate")
+    assert [m.value for m in history] == slow
 
 
 def test_time_to_spec_counts_every_stage_until_the_last_first_met_its_check(composer, tmp_path: Path, monkeypatch) -> None:

@@ -11,6 +11,10 @@ defaults:
   - /stage@stages.omega2: omega2_pose
   - /stage@stages.omega3: omega3_velocity
   - /stage@stages.lag_memory: omega3_velocity
+  - /dynamics@stages.lag_memory.check_dynamics.model: nominal
+  - /dynamics@stages.lag_memory.check_dynamics.slow_motors: slow_motors
+  - /dynamics@stages.lag_memory.check_dynamics.latency_40ms: latency_40ms
+  - /dynamics@stages.lag_memory.check_dynamics.noisy_estimate: noisy_estimate
 name: sim2real
 stages:
   lag_memory:

@@ -51,7 +51,7 @@ TRAIN_KEYS = {
     "objective",
 }
 CURRICULUM_KEYS = {"name", "stages", "warmup"}
-STAGE_KEYS = {"domain", "task", "ppo", "dynamics", "stop", "enabled", "autocurriculum"}
+STAGE_KEYS = {"domain", "task", "ppo", "dynamics", "check_dynamics", "stop", "enabled", "autocurriculum"}
 
 
 @dataclass(frozen=True)
@@ -63,6 +63,10 @@ class Stage:
     stop: StopSettings
     dynamics: DynamicsRanges  # the model mismatch its episodes draw
     auto: AutoCurriculum | None = None  # grow the start distribution towards domain/dynamics by itself
+    # Named perturbation sets the spec check flies instead of the training draws, its success
+    # the worst of theirs: with a range wider than any policy covers, the training draws
+    # cannot tell a better policy from a luckier one (docs/robustness-2026-12-17.md, S0).
+    check_dynamics: tuple[tuple[str, DynamicsRanges], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -177,8 +181,13 @@ def _load_stages(cfg: DictConfig, stages_cfg: Any, budget: Budget) -> tuple[Stag
                 stop=build(StopSettings, _merged(stage_cfg.get("stop"), budget.stop), f"{key}.stop"),
                 dynamics=_stage_dynamics(cfg, stage_cfg, key, task.episode_s),
                 auto=_autocurriculum(stage_cfg, key),
+                check_dynamics=_check_dynamics(stage_cfg, key, task.episode_s),
             )
         )
+        if stages[-1].check_dynamics and stages[-1].stop.spec is None:
+            raise ConfigError(
+                f"{key}.check_dynamics", "the sets are flown by the spec check, and this stage has none (stop.spec)"
+            )
         if stages[-1].auto is not None and stages[-1].stop.attempts != 1:
             raise ConfigError(f"{key}.stop.attempts", "a stage with an automatic curriculum makes one attempt")
     if not stages:
@@ -203,6 +212,25 @@ def _load_stages(cfg: DictConfig, stages_cfg: Any, budget: Budget) -> tuple[Stag
 def _autocurriculum(stage_cfg: DictConfig, key: str) -> AutoCurriculum | None:
     values = stage_cfg.get("autocurriculum")
     return None if values is None else build(AutoCurriculum, values, f"{key}.autocurriculum")
+
+
+def _check_dynamics(stage_cfg: DictConfig, key: str, episode_s: float) -> tuple[tuple[str, DynamicsRanges], ...]:
+    """The stage's named check sets, each a whole ``dynamics`` config (e.g. composed from
+    ``conf/dynamics/``), in the order written."""
+    values = stage_cfg.get("check_dynamics")
+    if values is None:
+        return ()
+    if not isinstance(values, DictConfig) or len(values) == 0:
+        raise ConfigError(
+            f"{key}.check_dynamics", f"expected named dynamics sets, e.g. {{model: ..., slow_motors: ...}}, got {values!r}"
+        )
+    sets = []
+    for name, set_cfg in values.items():
+        source = f"{key}.check_dynamics.{name}"
+        dynamics = load_dynamics(set_cfg, source)
+        dynamics.check_latency(episode_s, source)
+        sets.append((str(name), dynamics))
+    return tuple(sets)
 
 
 def _stage_dynamics(cfg: DictConfig, stage_cfg: DictConfig, key: str, episode_s: float) -> DynamicsRanges:

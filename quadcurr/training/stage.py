@@ -52,7 +52,8 @@ def spec_success_rate(
 ) -> dict[str, float]:
     """Deterministic flights from the stage's domain, each with a perturbation from the
     stage's dynamics (the same ones at every check), scored by the specification; ``at``:
-    another (domain, dynamics, number of flights), for an automatic curriculum's checks."""
+    another (domain, dynamics, number of flights), for an automatic curriculum's checks and
+    a stage's check sets."""
     rule = stage.stop.spec
     if at is None:
         assert rule is not None, "a stage without a spec rule has no spec check"
@@ -71,6 +72,20 @@ def spec_success_rate(
         "eval/pos_error_m_median": float(np.median(results["pos_error_m"])),
         "eval/yaw_error_deg_median": float(np.median(results["yaw_error_deg"])),
     }
+
+
+def spec_check(plan: TrainPlan, stage: Stage, policy: LearnedPolicy) -> dict[str, float]:
+    """The stage's spec check: on its training draws, or on each of its ``check_dynamics``
+    sets (the same starts for each), scored by the worst set; every set's success is logged."""
+    if not stage.check_dynamics:
+        return spec_success_rate(plan, stage, policy)
+    assert stage.stop.spec is not None
+    results = {
+        name: spec_success_rate(plan, stage, policy, (stage.domain, dynamics, stage.stop.spec.trials))
+        for name, dynamics in stage.check_dynamics
+    }
+    worst = min(results.values(), key=lambda r: (r["eval/success_rate"], -r["eval/pos_error_m_median"]))
+    return worst | {f"eval/{name}/success_rate": r["eval/success_rate"] for name, r in results.items()}
 
 
 class StageRun:
@@ -272,7 +287,7 @@ class StageRun:
         """Score the current policy on the stage's spec check; with keep-best, a new best is
         saved as ``best.zip``."""
         policy = policy_from_state_dict(self.model.policy.state_dict(), self.plan.policy_header(self.stage))
-        result = spec_success_rate(self.plan, self.stage, policy)
+        result = spec_check(self.plan, self.stage, policy)
         record = self.record
         if record.spec_met_at is None and result["eval/success_rate"] >= self.stage.stop.spec.success_rate:
             record.spec_met_at = (record.timesteps, record.wall_clock_s + time.perf_counter() - self._clock)
