@@ -1,10 +1,12 @@
 # Towards a real Crazyflie (experimental; docs/robustness-2026-12-17.md): three_stage's stages
 # on the model, then Ω3 again with the observers correcting the RPMs (thrust, weight, unequal
 # motors) and the previous action added to what the policy observes (its inputs widened with
-# zero weights), on motors from instant to 100 ms and 0–40 ms latency, a share of the drones
-# flying the model itself so the policy keeps it. The observers stay on in the deployed policy
-# and its export. Not in training: state noise (measured: it costs the slow motors more than
-# it gives under noise), the constant force and the target shift against it.
+# zero weights), on motors from instant to 100 ms, 0–40 ms latency and the onboard estimate's
+# noise, a share of the drones flying the model itself so the policy keeps it. The stage's spec
+# checks fly the model and three corners and hand on the policy whose worst corner is best:
+# slow motors are learnt late and cost the model and the noise as they are (every run measured).
+# The observers stay on in the deployed policy and its export. Not in training: the constant
+# force and the target shift against it.
 defaults:
   - /stage@stages.warmup: warmup_hover
   - /stage@stages.omega1: omega1_hover
@@ -26,6 +28,7 @@ stages:
       motor_tau_up_s: [0.0, 0.1]
       motor_tau_down_s: [0.0, 0.1]
       latency_s: [0.0, 0.04]
+      observation_noise: {position_m: 0.002, attitude_rad: 0.02, velocity_mps: 0.02, rates_radps: 0.02}
       nominal_share: 0.3    # without it the lag-trained policy loses the model (4–11 points on every corner)
-    ppo: {learning_rate: 1.0e-4}  # P6 at 3e-4 lost its gain within 0.5 M samples
-    stop: {max_timesteps: 3_000_000}
+    ppo: {learning_rate: 5.0e-5}  # at 1e-4 the noise in training cost the slow motors (3–11 %)
+    stop: {max_timesteps: 4_500_000}  # the corners' best balance came at 3.4–4.2 M; after it every one falls
