@@ -76,7 +76,8 @@ def spec_success_rate(
 
 def spec_check(plan: TrainPlan, stage: Stage, policy: LearnedPolicy) -> dict[str, float]:
     """The stage's spec check: on its training draws, or on each of its ``check_dynamics``
-    sets (the same starts for each), scored by the worst set; every set's success is logged."""
+    sets (the same starts for each), scored by the worst set, with every set's success
+    beside it (``eval/<set>/success_rate``, logged with the check)."""
     if not stage.check_dynamics:
         return spec_success_rate(plan, stage, policy)
     assert stage.stop.spec is not None
