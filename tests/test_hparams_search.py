@@ -20,6 +20,7 @@ from sweep_runs import parent_runs, smoke_sweep
 from quadcurr.study import RecordedStudyStorage, read_trials
 from quadcurr.training.objective import run_value, trial_value
 
+median_samples = functools.partial(trial_value, metric="samples_to_spec", aggregate="median")
 SEARCH_SPACE = {"ppo.n_epochs", "ppo.learning_rate", "ppo.ent_coef", "ppo.clip_range"}
 
 
@@ -129,9 +130,8 @@ def test_the_objective_over_seeds_is_the_median_and_never_is_worst() -> None:
     never = {"time_to_spec": None}
     assert run_value(never, "samples_to_spec") == math.inf
     assert run_value({"time_to_spec": {"samples": 5e6, "wall_clock_s": 100.0}}, "samples_to_spec") == 5e6
-    median = functools.partial(trial_value, metric="samples_to_spec", aggregate="median")
-    assert median([4e6, math.inf, 6e6]) == 6e6  # one seed's failure does not decide the trial
-    assert median([4e6, math.inf, math.inf]) == math.inf  # most failing does
+    assert median_samples([4e6, math.inf, 6e6]) == 6e6  # one seed's failure does not decide the trial
+    assert median_samples([4e6, math.inf, math.inf]) == math.inf  # most failing does
     with pytest.raises(ValueError, match="no final evaluation"):
         run_value({"time_to_spec": None}, "final_success")
 
@@ -145,12 +145,11 @@ def test_the_worst_seed_is_the_most_samples_or_the_lowest_success() -> None:
 def test_a_trial_stops_training_seeds_once_its_value_is_never() -> None:
     from quadcurr.training.objective import never_whatever_the_rest as decided
 
-    median = functools.partial(trial_value, metric="samples_to_spec", aggregate="median")
     assert not decided([math.inf], 3, "median")
     assert decided([math.inf, math.inf], 3, "median")
-    assert median([math.inf, math.inf, math.inf]) == math.inf  # what the skipped seed is counted as
+    assert median_samples([math.inf, math.inf, math.inf]) == math.inf  # what the skipped seed is counted as
     assert decided([math.inf, math.inf], 4, "median")  # (b + inf) / 2 for any b
-    assert median([1e6, 2e6, math.inf, math.inf]) == math.inf
+    assert median_samples([1e6, 2e6, math.inf, math.inf]) == math.inf
     assert not decided([math.inf, 5e6], 4, "median")
     assert not decided([0.0, 0.0], 3, "median")  # final_success never counts as never
     assert decided([3e6, math.inf], 5, "worst") and not decided([3e6, 4e6], 5, "worst")

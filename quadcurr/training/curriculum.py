@@ -226,17 +226,19 @@ def _check_dynamics(stage_cfg: DictConfig, key: str, episode_s: float) -> tuple[
         )
     sets = []
     for name, set_cfg in values.items():
-        source = f"{key}.check_dynamics.{name}"
-        dynamics = load_dynamics(set_cfg, source)
-        dynamics.check_latency(episode_s, source)
-        sets.append((str(name), dynamics))
+        sets.append((str(name), _fitting_dynamics(set_cfg, f"{key}.check_dynamics.{name}", episode_s)))
     return tuple(sets)
 
 
 def _stage_dynamics(cfg: DictConfig, stage_cfg: DictConfig, key: str, episode_s: float) -> DynamicsRanges:
     """The global ``dynamics`` with the stage's own on top; its latency must fit an episode."""
     source = f"{key}.dynamics" if stage_cfg.get("dynamics") is not None else "dynamics"
-    dynamics = load_dynamics(_merged(cfg.get("dynamics"), stage_cfg.get("dynamics")), source)
+    return _fitting_dynamics(_merged(cfg.get("dynamics"), stage_cfg.get("dynamics")), source, episode_s)
+
+
+def _fitting_dynamics(values: Any, source: str, episode_s: float) -> DynamicsRanges:
+    """``values`` validated as a ``dynamics`` config whose latency fits an episode."""
+    dynamics = load_dynamics(values, source)
     dynamics.check_latency(episode_s, source)
     return dynamics
 
