@@ -46,12 +46,12 @@ def composer() -> Iterator:
 
 
 def _synthetic_policy(
-    kind: str, memory: bool, activation: str = "tanh", bounded_mean: bool = True, seed: int = 0
+    kind: str, memory: bool, activation: str = "tanh", bounded_mean: bool = True, seed: int = 0, action_history: int = 1
 ) -> LearnedPolicy:
     """Random weights behind the shipped header, changed to exercise every branch the export
     has: both observation kinds, integral (with a limit small enough to saturate), previous
-    action and disturbance observer, both activations, bounded or clipped means. Weights are
-    large enough that actions reach their limits."""
+    actions (one or a history) and disturbance observer, both activations, bounded or clipped
+    means. Weights are large enough that actions reach their limits."""
     shipped = load_policy()
     observation = ObservationSettings(
         kind=kind,
@@ -61,6 +61,7 @@ def _synthetic_policy(
         integral_limit=0.01,
         integral_zone=0.2,
         previous_action=memory,
+        action_history=action_history,
         disturbance_tau=0.2 if memory else None,
     )
     header = dataclasses.replace(

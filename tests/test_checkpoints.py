@@ -21,9 +21,11 @@ from quadcurr import load_policy
 from quadcurr.controllers.checkpoint import METADATA, POLICY_TENSORS
 from quadcurr.envs.vec_env import QuadVecEnv
 from quadcurr.errors import ConfigError, PolicyLoadError
+from quadcurr.task.observation import ObservationSettings
 from quadcurr.training.curriculum import load_plan
 from quadcurr.training.ppo import CheckpointMismatch, load_ppo
 from quadcurr.training.runner import train
+from quadcurr.training.widening import added_columns
 
 
 class Payload:
@@ -188,3 +190,15 @@ def test_a_policy_is_not_fine_tuned_on_less_than_it_observes(final_zip: Path, tm
     assert info.value.key == "init_from" and "it observes previous_action, which the stage does not" in str(info.value)
     with pytest.raises(ConfigError, match="the relative state"):
         load_plan(smoke(composer, tmp_path, f"init_from={final_zip}", "task.observation.kind=relative"))
+
+
+def test_a_longer_action_history_widens_in_after_the_newest_action() -> None:
+    """The saved previous action is the newest of the longer history: its columns keep their
+    weights, the older actions enter as new (zero-weight) columns; a shorter history is refused."""
+    one = ObservationSettings(kind="heading", previous_action=True, disturbance_tau=0.3)
+    three = ObservationSettings(kind="heading", previous_action=True, action_history=3, disturbance_tau=0.3)
+    columns = added_columns(one, three)
+    assert columns is not None
+    np.testing.assert_array_equal(columns, [*range(13), 13, 14, 15, 16, *range(25, 28)])  # state, newest, estimate
+    with pytest.raises(ValueError, match="more of previous_action than the stage does"):
+        added_columns(three, one)

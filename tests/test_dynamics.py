@@ -13,6 +13,7 @@ import pandas as pd
 import pytest
 from test_evaluate import evaluate
 
+from quadcurr.configtools import build
 from quadcurr.controllers.learned import LearnedPolicy, header_from
 from quadcurr.controllers.loading import header_for
 from quadcurr.envs.vec_env import QuadVecEnv
@@ -187,6 +188,32 @@ def test_the_integral_and_the_previous_action_by_hand() -> None:
     np.testing.assert_array_equal(last[0, 17:], [0.5, -1.0, 0.0, 1.0])  # as executed: clipped
     memory.reset()
     np.testing.assert_allclose(memory.observe(state, target)[0, 13:16], [0.2, 0.0, 0.0], atol=1e-6)
+
+
+def test_the_action_history_keeps_the_last_actions_newest_first_per_drone() -> None:
+    memory = PolicyMemory(ObservationSettings(kind="relative", previous_action=True, action_history=3), 2, dt=0.1)
+    states, targets = np.zeros((2, 12)), np.zeros((2, 4))
+    assert memory.observe(states, targets).shape == (2, 12 + 12)
+    for step in (1.0, 2.0, 3.0, 4.0):  # drone 0 takes 0.1·step on every motor, drone 1 its negative
+        memory.record(np.array([[0.1 * step] * 4, [-0.1 * step] * 4]))
+    observed = memory.observe(states, targets)[:, 12:]
+    np.testing.assert_allclose(observed[0], np.repeat([0.4, 0.3, 0.2], 4), atol=1e-7)  # the oldest dropped
+    np.testing.assert_allclose(observed[1], -np.repeat([0.4, 0.3, 0.2], 4), atol=1e-7)
+    np.testing.assert_allclose(memory.previous_action[0], 0.4, atol=1e-7)  # what the reward's action change uses
+    memory.reset(np.array([1]))  # one drone's episode ends: its history only
+    observed = memory.observe(states, targets)[:, 12:]
+    np.testing.assert_array_equal(observed[1], 0.0)
+    np.testing.assert_allclose(observed[0], np.repeat([0.4, 0.3, 0.2], 4), atol=1e-7)
+
+
+@pytest.mark.parametrize(
+    "values, message",
+    [({"previous_action": True, "action_history": 0}, "at least 1"), ({"action_history": 2}, "need previous_action")],
+)
+def test_a_bad_action_history_is_refused_by_key(values: dict, message: str) -> None:
+    with pytest.raises(ConfigError, match=message) as info:
+        build(ObservationSettings, {"kind": "relative", **values}, "task.observation")
+    assert info.value.key == "task.observation.action_history"
 
 
 def test_the_disturbance_estimate_by_hand() -> None:

@@ -52,6 +52,7 @@ POLICIES = {
     ),
     "heading+memory": lambda make: make("heading", memory=True),
     "relative+memory, relu, clipped mean": lambda make: make("relative", True, "relu", bounded_mean=False),
+    "heading+memory, three actions kept": lambda make: make("heading", memory=True, seed=3, action_history=3),
     "relative, no memory": lambda make: make("relative", memory=False, seed=1),
 }
 

@@ -16,6 +16,7 @@ observation:
   integral_limit: 0.1     # m·s per axis, the integral's anti-windup bound
   integral_zone: null     # m: integrate only this close to the target; null: always
   previous_action: false  # append the action of the step before (for motor lag and latency)
+  action_history: 1       # with previous_action: how many of the last actions, the newest first
   disturbance_tau: null   # s: > 0 appends a disturbance observer's estimate (offsets, forces); null = off
 reward:                   # R = 25 − 20·Te − 100·E + 20·S − 18·we
   constant: 25.0

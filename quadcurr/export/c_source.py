@@ -39,11 +39,12 @@ _HEADER = """\
 #define QUADCURR_POLICY_WEIGHT_BYTES {weight_bytes}
 #define QUADCURR_POLICY_MULTIPLY_ADDS {multiply_adds}
 #define QUADCURR_POLICY_MOTOR_CORRECTION {observers} /* 1: RPM_MIN..RPM_MAX is all the motors can do */
+#define QUADCURR_POLICY_ACTION_HISTORY {action_history} /* actions kept in previous_action */
 
 /* What the controller carries from one step to the next (zeros after a reset). */
 typedef struct {{
   float integral[4];        /* x, y, z (world), yaw error, integrated */
-  float previous_action[4]; /* the last actions in [-1, 1] */
+  float previous_action[4 * QUADCURR_POLICY_ACTION_HISTORY]; /* the last actions in [-1, 1], the newest first */
   float disturbance[3];     /* the disturbance observer: its estimate (m/s^2, world), */
   float previous_velocity[3];     /* the velocity it last saw, */
   float expected_acceleration[3]; /* what the last RPMs should give on the model, */
@@ -250,8 +251,8 @@ void quadcurr_policy_step(quadcurr_policy_state_t *memory, const float state[12]
   }}
 #endif
 #if PREVIOUS_ACTION
-  for (int i = 0; i < 4; ++i) obs[n + i] = memory->previous_action[i];
-  n += 4;
+  for (int i = 0; i < 4 * QUADCURR_POLICY_ACTION_HISTORY; ++i) obs[n + i] = memory->previous_action[i];
+  n += 4 * QUADCURR_POLICY_ACTION_HISTORY;
 #endif
 #if DISTURBANCE
   float body_z[3]; /* where this step's thrust will point, R = Rz(yaw) Ry(pitch) Rx(roll) */
@@ -279,6 +280,9 @@ void quadcurr_policy_step(quadcurr_policy_state_t *memory, const float state[12]
   (void)n; /* n is now the observation size */
   (void)length;
 {layers}
+#if QUADCURR_POLICY_ACTION_HISTORY > 1
+  for (int i = 4 * QUADCURR_POLICY_ACTION_HISTORY - 1; i >= 4; --i) memory->previous_action[i] = memory->previous_action[i - 4];
+#endif
   for (int i = 0; i < 4; ++i) {{
 #if BOUNDED_MEAN
     const float action = clampf(tanhf(out[i]), -1.0f, 1.0f);
@@ -417,6 +421,7 @@ def render_c(policy: LearnedPolicy, contract: ExportContract, version: str) -> d
         weight_bytes=4 * contract.weight_count,
         multiply_adds=contract.multiply_adds,
         observers=int(correction is not None),
+        action_history=contract.action_history,
     )
     source_text = _SOURCE.format(
         version=version,

@@ -17,13 +17,10 @@ import numpy as np
 from quadcurr.controllers.inputs import as_batch, batch_targets
 from quadcurr.errors import ExportError, PolicyLoadError
 from quadcurr.export.c_source import HEADER_NAME, SOURCE_NAME
-from quadcurr.export.contract import MEMORY_PARTS
 
 CFLAGS = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-O2")
 HARNESS = Path(__file__).resolve().parent / "harness.c"
 LIBRARY_NAME = "libquadcurr_policy.so"
-# quadcurr_policy_state_t holds every memory part, used or not, in MEMORY_PARTS' order
-MEMORY_FLOATS = sum(width for width, _ in MEMORY_PARTS.values())
 
 
 def c_compiler() -> str:
@@ -67,11 +64,13 @@ class CompiledPolicy:
         floats = np.ctypeslib.ndpointer(np.float32, flags="C_CONTIGUOUS")
         lib.quadcurr_batch_reset.argtypes = [floats, ctypes.c_int]
         lib.quadcurr_batch_step.argtypes = [floats, ctypes.c_int, floats, floats, floats]
+        lib.quadcurr_batch_memory_floats.restype = ctypes.c_int
         self._lib = lib
-        self._memory = np.zeros((0, MEMORY_FLOATS), np.float32)
+        self._memory_floats = lib.quadcurr_batch_memory_floats()  # the C state struct, every part used or not
+        self._memory = np.zeros((0, self._memory_floats), np.float32)
 
     def reset(self, n: int) -> None:
-        self._memory = np.zeros((n, MEMORY_FLOATS), np.float32)
+        self._memory = np.zeros((n, self._memory_floats), np.float32)
         self._lib.quadcurr_batch_reset(self._memory, n)
 
     def __call__(self, states: np.ndarray, targets: np.ndarray) -> np.ndarray:

@@ -22,7 +22,7 @@ TARGET_LAYOUT = "x y z (m, world), yaw (rad)"
 MOTOR_ORDER = "0 front-right (M1), 1 back-right (M2), 2 back-left (M3), 3 front-left (M4); x forward, y left"
 MEMORY_PARTS = {  # name: (floats, what they are), in the order they are kept
     "integral": (4, "integral of x y z (world) and yaw error"),
-    "previous_action": (4, "previous action"),
+    "previous_action": (4, "the last actions, the newest first"),  # 4 floats per action kept
     "disturbance": (10, "disturbance estimate (3, world), previous velocity (3), expected acceleration (3), stepped flag"),
     "observers": (
         25,
@@ -95,18 +95,24 @@ class ExportContract:
     rpm_max: float
     kf: float  # N/RPM², thrust per motor = kf·rpm² (the model the policy was trained on)
     memory: tuple[str, ...]  # the memory parts (MEMORY_PARTS), in order
+    action_history: int  # how many actions the previous_action part keeps
     gravity: float | None  # m/s², for the disturbance observer's model
     weight_count: int
     multiply_adds: int
     observers: dict[str, Any] | None = None  # the motor correction's settings (ObserverSettings), if any
 
+    def part_width(self, name: str) -> int:
+        """Floats of memory part ``name``: MEMORY_PARTS' width, times the actions kept for the
+        previous actions."""
+        return MEMORY_PARTS[name][0] * (self.action_history if name == "previous_action" else 1)
+
     @property
     def memory_width(self) -> int:
-        return sum(MEMORY_PARTS[m][0] for m in self.memory)
+        return sum(self.part_width(m) for m in self.memory)
 
     def metadata(self) -> dict[str, str]:
         """ASCII key/values for the ONNX model's metadata and the C header's comment."""
-        memory = ", ".join(f"{MEMORY_PARTS[m][1]} ({MEMORY_PARTS[m][0]})" for m in self.memory) or "none"
+        memory = ", ".join(f"{MEMORY_PARTS[m][1]} ({self.part_width(m)})" for m in self.memory) or "none"
         return {
             "state": STATE_LAYOUT,
             "target": TARGET_LAYOUT,
@@ -165,6 +171,7 @@ def contract_for(policy: LearnedPolicy, vehicle: Vehicle, control_hz: int) -> Ex
         rpm_max=high,
         kf=vehicle.kf,
         memory=memory,
+        action_history=observation.action_history,
         gravity=header.gravity,
         weight_count=sum(w.size + b.size for w, b in zip(policy.weights, policy.biases)),
         multiply_adds=sum(w.size for w in policy.weights),

@@ -2,6 +2,8 @@
  * (parity tests, `quadcurr evaluate controller=exported`); not part of what a vehicle runs. */
 #include "quadcurr_policy.h"
 
+int quadcurr_batch_memory_floats(void) { return (int)(sizeof(quadcurr_policy_state_t) / sizeof(float)); }
+
 void quadcurr_batch_reset(quadcurr_policy_state_t *memory, int n) {
   for (int k = 0; k < n; ++k) quadcurr_policy_reset(&memory[k]);
 }

@@ -16,7 +16,7 @@ import onnx
 from onnx import TensorProto, helper, numpy_helper
 
 from quadcurr.controllers.learned import LearnedPolicy
-from quadcurr.export.contract import MEMORY_PARTS, CorrectionConstants, ExportContract, correction_constants
+from quadcurr.export.contract import CorrectionConstants, ExportContract, correction_constants
 
 OPSET = 17
 # The motor correction's memory part (MEMORY_PARTS["observers"]), in order: name, floats.
@@ -111,7 +111,7 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
     g = _Graph()
     offsets, start = {}, 0
     for name in contract.memory:
-        offsets[name], start = start, start + MEMORY_PARTS[name][0]
+        offsets[name], start = start, start + contract.part_width(name)
     correction = None
     goal = "target"
     if "observers" in contract.memory:
@@ -154,7 +154,10 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
             integral = g.op("Concat", g.heading(g.columns(integral, 0, 3), cos, sin), g.columns(integral, 3, 4), axis=1)
         parts.append(g.op("Mul", integral, g.const(settings.integral_gain)))
     if "previous_action" in contract.memory:
-        parts.append(g.columns("memory", offsets["previous_action"], offsets["previous_action"] + 4))
+        actions = g.columns(
+            "memory", offsets["previous_action"], offsets["previous_action"] + contract.part_width("previous_action")
+        )
+        parts.append(actions)
     if "disturbance" in contract.memory:
         base = offsets["disturbance"]
         estimate, previous_velocity = g.columns("memory", base, base + 3), g.columns("memory", base + 3, base + 6)
@@ -177,8 +180,9 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
     if header.bounded_mean:
         h = g.op("Tanh", h)
     action = g.op("Clip", h, g.const(-1.0), g.const(1.0))
-    if "previous_action" in contract.memory:
-        memory_out["previous_action"] = action
+    if "previous_action" in contract.memory:  # the newest first, the oldest dropped
+        kept = [g.columns(actions, 0, 4 * (contract.action_history - 1))] if contract.action_history > 1 else []
+        memory_out["previous_action"] = g.op("Concat", action, *kept, axis=1)
     rpm = g.op("Mul", g.op("Add", g.const(1.0), g.op("Mul", action, g.const(header.action.scale))), g.const(header.hover_rpm))
     rpm = g.op("Clip", rpm, g.const(0.0), g.const(header.max_rpm))
     if "disturbance" in contract.memory:  # what these RPMs should do, checked at the next step

@@ -22,7 +22,9 @@ same code in training and in the deployed controller, reset at every episode:
   integral action, for thrust, weight and force offsets and for a yaw torque imbalance. With
   ``integral_zone`` it integrates only while the position error is below it (else holds);
 - ``previous_action`` appends the action of the step before (zeros after a reset), what a
-  policy needs to act through motor lag and latency;
+  policy needs to act through motor lag and latency; ``action_history`` > 1 appends that many
+  of the last actions, the newest first: what is still on its way through a lag of several
+  control steps (slow motors, latency);
 - ``disturbance_tau`` > 0 appends a disturbance observer's estimate: the measured acceleration
   (velocity change over the step) minus what the last action should have given on the model
   (its thrust along the body z axis, less gravity), low-passed with this time constant, in
@@ -54,6 +56,7 @@ class ObservationSettings:
     integral_limit: float = 0.1  # m·s per axis (anti-windup)
     integral_zone: float | None = None  # m: integrate only this close to the target (None: always)
     previous_action: bool = False
+    action_history: int = 1  # how many of the last actions previous_action observes, the newest first
     disturbance_tau: float | None = None  # s; None: no disturbance estimate in the observation
 
     def __post_init__(self) -> None:
@@ -62,6 +65,12 @@ class ObservationSettings:
         check(self.integral_limit > 0, "integral_limit", f"must be positive, got {self.integral_limit}")
         check_positive_or_null(self.integral_zone, "integral_zone")
         check_positive_or_null(self.disturbance_tau, "disturbance_tau")
+        check(self.action_history >= 1, "action_history", f"must be at least 1, got {self.action_history}")
+        check(
+            self.action_history == 1 or self.previous_action,
+            "action_history",
+            f"{self.action_history} actions need previous_action: true",
+        )
         check(
             self.kind != "paper" or not self.has_memory,
             "kind",
@@ -76,7 +85,7 @@ class ObservationSettings:
         if self.integral_gain > 0:
             parts.append(("integral", 4))
         if self.previous_action:
-            parts.append(("previous_action", 4))
+            parts.append(("previous_action", 4 * self.action_history))
         if self.disturbance_tau is not None:
             parts.append(("disturbance", 3))
         return tuple(parts)
@@ -115,7 +124,7 @@ class PolicyMemory:
             raise ValueError("a disturbance observer needs the lift model")
         self.settings, self.dt, self.lift = settings, dt, lift
         self.integral = np.zeros((n, 4))  # x, y, z (world), yaw
-        self.previous_action = np.zeros((n, 4))
+        self.actions = np.zeros((n, 4 * settings.action_history))  # the last actions, the newest first
         self.disturbance = np.zeros((n, 3))  # m/s², world frame
         self.previous_velocity = np.zeros((n, 3))
         self.expected_acceleration = np.full((n, 3), np.nan)  # NaN: no step taken since the reset
@@ -123,7 +132,7 @@ class PolicyMemory:
 
     def reset(self, indices: np.ndarray | slice = slice(None)) -> None:
         self.integral[indices] = 0.0
-        self.previous_action[indices] = 0.0
+        self.actions[indices] = 0.0
         self.disturbance[indices] = 0.0
         self.expected_acceleration[indices] = np.nan
 
@@ -146,10 +155,15 @@ class PolicyMemory:
                 integral[:, :3] = yaw_rotation(yaw, integral[:, :3])
             parts.append((s.integral_gain * integral).astype(np.float32))
         if s.previous_action:
-            parts.append(self.previous_action[indices].astype(np.float32))
+            parts.append(self.actions[indices].astype(np.float32))
         if s.disturbance_tau is not None:
             parts.append(self._observe_disturbance(states, indices).astype(np.float32))
         return np.concatenate(parts, axis=1)
+
+    @property
+    def previous_action(self) -> np.ndarray:
+        """(N, 4) the action each drone took at the step before (zeros after a reset)."""
+        return self.actions[:, :4]
 
     def _observe_disturbance(self, states: np.ndarray, indices: np.ndarray | slice) -> np.ndarray:
         """Update the estimate of drones ``indices`` with the step that led to ``states``."""
@@ -170,7 +184,8 @@ class PolicyMemory:
     def record(self, actions: np.ndarray) -> None:
         """The actions (clipped to [−1, 1], as executed) all N drones just took; kept whether
         observed or not, since the reward's action change is measured from it."""
-        self.previous_action[:] = np.clip(actions, -1.0, 1.0)
+        self.actions[:, 4:] = self.actions[:, :-4]
+        self.actions[:, :4] = np.clip(actions, -1.0, 1.0)
         if self.lift is not None and self.settings.disturbance_tau is not None:
             lift = self.lift.acceleration(actions)[:, None] * self.body_z
             self.expected_acceleration[:] = lift - np.array([0.0, 0.0, self.lift.gravity])

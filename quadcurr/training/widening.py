@@ -30,6 +30,10 @@ def added_columns(saved: ObservationSettings, wanted: ObservationSettings) -> np
     dropped = [name for name, _ in saved.blocks if name not in starts]
     if dropped:
         raise ValueError(f"it observes {', '.join(dropped)}, which the stage does not")
+    wanted_widths = dict(wanted.blocks)
+    narrower = [name for name, width in saved.blocks if width > wanted_widths[name]]
+    if narrower:  # a longer action history widens in at its old end; a shorter one would drop inputs
+        raise ValueError(f"it observes more of {', '.join(narrower)} than the stage does")
     return np.concatenate([np.arange(starts[name], starts[name] + width) for name, width in saved.blocks])
 
 
