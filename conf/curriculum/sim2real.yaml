@@ -1,10 +1,10 @@
 # Towards a real Crazyflie (experimental; docs/robustness-2026-12-17.md): three_stage's stages
 # on the model, then Ω3 again with the observers correcting the RPMs (thrust, weight, unequal
-# motors) and the previous action added to what the policy observes (its inputs widened with
+# motors) and the last four actions added to what the policy observes (its inputs widened with
 # zero weights), on motors from instant to 100 ms, 0–40 ms latency and the onboard estimate's
 # noise, a share of the drones flying the model itself so the policy keeps it. The stage's spec
 # checks fly the model and three corners and hand on the policy whose worst corner is best:
-# slow motors are learnt late and cost the model and the noise as they are (every run measured).
+# slow motors are learnt after ~2.5 M samples, and the noise corner is the one that swings.
 # The observers stay on in the deployed policy and its export. Not in training: the constant
 # force and the target shift against it.
 defaults:
@@ -23,7 +23,7 @@ stages:
     task:
       action:
         observers: {lift_tau: 0.3, torque_tau: 0.3, motor_tau: 0.1}
-      observation: {previous_action: true}
+      observation: {previous_action: true, action_history: 4}  # with one action slow motors came 1.5 M samples later
     dynamics:
       motor_tau_up_s: [0.0, 0.1]
       motor_tau_down_s: [0.0, 0.1]
