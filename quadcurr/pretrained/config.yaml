@@ -55,6 +55,7 @@ task:
     integral_limit: 0.1
     integral_zone: null
     previous_action: false
+    action_history: 1
     disturbance_tau: null
   reward:
     constant: 25.0
