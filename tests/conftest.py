@@ -46,11 +46,17 @@ def composer() -> Iterator:
 
 
 def _synthetic_policy(
-    kind: str, memory: bool, activation: str = "tanh", bounded_mean: bool = True, seed: int = 0, action_history: int = 1
+    kind: str,
+    memory: bool,
+    activation: str = "tanh",
+    bounded_mean: bool = True,
+    seed: int = 0,
+    action_history: int = 1,
+    attitude_filter_tau: float | None = None,
 ) -> LearnedPolicy:
     """Random weights behind the shipped header, changed to exercise every branch the export
     has: both observation kinds, integral (with a limit small enough to saturate), previous
-    actions (one or a history) and disturbance observer, both activations, bounded or clipped
+    actions (one or a history), disturbance observer and attitude filter, both activations, bounded or clipped
     means. Weights are large enough that actions reach their limits."""
     shipped = load_policy()
     observation = ObservationSettings(
@@ -63,6 +69,7 @@ def _synthetic_policy(
         previous_action=memory,
         action_history=action_history,
         disturbance_tau=0.2 if memory else None,
+        attitude_filter_tau=attitude_filter_tau,
     )
     header = dataclasses.replace(
         shipped.header,

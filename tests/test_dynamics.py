@@ -216,6 +216,25 @@ def test_a_bad_action_history_is_refused_by_key(values: dict, message: str) -> N
     assert info.value.key == "task.observation.action_history"
 
 
+def test_the_attitude_filter_by_hand() -> None:
+    """τ = 2·dt: each step halves the distance to the measurement; the yaw crosses ±π the short
+    way; a reset drone starts from its next measurement, the other keeps its filter."""
+    memory = PolicyMemory(ObservationSettings(kind="relative", attitude_filter_tau=0.2), 2, dt=0.1)
+    states, targets = np.zeros((2, 12)), np.zeros((2, 4))
+    states[:, 3] = 0.2  # roll
+    states[:, 5] = 3.0  # yaw
+    np.testing.assert_allclose(memory.observe(states, targets)[:, [3, 5]], [[0.2, 3.0]] * 2, atol=1e-6)
+    states[:, 3], states[:, 5] = 0.0, -3.1  # 0.183 rad on from 3.0, across π
+    np.testing.assert_allclose(memory.observe(states, targets)[:, [3, 5]], [[0.1, 3.0 + 0.5 * (2 * np.pi - 6.1)]] * 2, atol=1e-6)
+    memory.reset(np.array([1]))
+    observed = memory.observe(states, targets)
+    np.testing.assert_allclose(observed[0, [3, 5]], [0.05, 3.0 + 0.75 * (2 * np.pi - 6.1)], atol=1e-6)
+    np.testing.assert_allclose(observed[1, [3, 5]], [0.0, -3.1], atol=1e-6)
+    np.testing.assert_array_equal(states[:, 3], 0.0)  # the caller's states are left as measured
+    with pytest.raises(ConfigError, match="attitude_filter_tau"):
+        build(ObservationSettings, {"kind": "relative", "attitude_filter_tau": 0.0}, "task.observation")
+
+
 def test_the_disturbance_estimate_by_hand() -> None:
     """Level, at rest, then a step with 10 % more RPM than hover: the model expects
     10·(1.1² − 1) = 2.1 m/s² up; the drone gained (0.1, 0, 0.1) m/s in 0.1 s, so the
@@ -241,7 +260,12 @@ def test_the_deployed_policy_remembers_exactly_as_in_training(vehicle: Vehicle) 
     """A policy with memory flown by the evaluator (LearnedPolicy, its own memory) takes the
     very actions it takes in the training env (the task's memory), step for step."""
     settings = ObservationSettings(
-        kind="heading", clip_position=0.3, integral_gain=10.0, previous_action=True, disturbance_tau=0.3
+        kind="heading",
+        clip_position=0.3,
+        integral_gain=10.0,
+        previous_action=True,
+        disturbance_tau=0.3,
+        attitude_filter_tau=0.1,
     )
     task = TaskSettings(observation=settings, episode_s=2.0)
     rng = np.random.default_rng(5)

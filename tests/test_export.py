@@ -54,6 +54,9 @@ POLICIES = {
     "relative+memory, relu, clipped mean": lambda make: make("relative", True, "relu", bounded_mean=False),
     "heading+memory, three actions kept": lambda make: make("heading", memory=True, seed=3, action_history=3),
     "relative, no memory": lambda make: make("relative", memory=False, seed=1),
+    "heading+memory, attitude filtered, corrected": lambda make: with_correction(
+        make("heading", memory=True, seed=4, attitude_filter_tau=0.1), ObserverSettings()
+    ),
 }
 
 

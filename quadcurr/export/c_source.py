@@ -49,6 +49,8 @@ typedef struct {{
   float previous_velocity[3];     /* the velocity it last saw, */
   float expected_acceleration[3]; /* what the last RPMs should give on the model, */
   float stepped;                  /* 1 once a step has been taken since the reset */
+  float attitude[3];        /* the attitude filter: roll, pitch, yaw as observed (rad), */
+  float filtering;          /* 1 once it has a measurement since the reset */
   /* The motor correction (QUADCURR_POLICY_MOTOR_CORRECTION; unused otherwise): its estimates */
   float lift;                  /* along body z (m/s^2), */
   float horizontal[2];         /* world x, y (m/s^2), */
@@ -90,6 +92,8 @@ _SOURCE = """\
 #define PREVIOUS_ACTION {previous_action}
 #define DISTURBANCE {disturbance}
 #define DISTURBANCE_GAIN {disturbance_gain} /* dt / tau */
+#define ATTITUDE_FILTER {attitude_filter}
+#define ATTITUDE_GAIN {attitude_gain} /* dt / tau */
 #define GRAVITY {gravity}
 #define BOUNDED_MEAN {bounded_mean}
 #define ACTION_SCALE {action_scale}
@@ -194,10 +198,20 @@ void quadcurr_policy_step(quadcurr_policy_state_t *memory, const float state[12]
   for (int i = 0; i < 2; ++i) goal[i] -= memory->horizontal[i] / STIFFNESS; /* lean into the force */
 #endif
 #endif
+  float seen[12]; /* the state as the policy observes it */
+  for (int i = 0; i < 12; ++i) seen[i] = state[i];
+#if ATTITUDE_FILTER /* roll, pitch, yaw low-passed, from the first measurement after a reset */
+  for (int i = 0; i < 3; ++i) {{
+    const float measured = state[3 + i], previous = memory->attitude[i];
+    memory->attitude[i] = wrapf(memory->filtering > 0.5f ? previous + ATTITUDE_GAIN * wrapf(measured - previous) : measured);
+    seen[3 + i] = memory->attitude[i];
+  }}
+  memory->filtering = 1.0f;
+#endif
   float error[3];
   float length = 0.0f;
   for (int i = 0; i < 3; ++i) {{
-    error[i] = state[i] - goal[i];
+    error[i] = seen[i] - goal[i];
     length += error[i] * error[i];
   }}
   length = sqrtf(length);
@@ -207,7 +221,7 @@ void quadcurr_policy_step(quadcurr_policy_state_t *memory, const float state[12]
     length = CLIP_POSITION;
   }}
 #endif
-  const float yaw = state[5];
+  const float yaw = seen[5];
   const float yaw_error = wrapf(yaw - goal[3]);
   float scaled[3];
   for (int i = 0; i < 3; ++i) scaled[i] = POSITION_SCALE * error[i];
@@ -215,19 +229,19 @@ void quadcurr_policy_step(quadcurr_policy_state_t *memory, const float state[12]
 #if HEADING_FRAME
   const float c = cosf(yaw), s = sinf(yaw);
   heading(scaled, c, s, obs);
-  obs[3] = state[3];
-  obs[4] = state[4];
+  obs[3] = seen[3];
+  obs[4] = seen[4];
   obs[5] = sinf(yaw_error);
   obs[6] = cosf(yaw_error);
-  heading(&state[6], c, s, &obs[7]);
-  heading(&state[9], c, s, &obs[10]);
+  heading(&seen[6], c, s, &obs[7]);
+  heading(&seen[9], c, s, &obs[10]);
   n = 13;
 #else
   for (int i = 0; i < 3; ++i) obs[i] = scaled[i];
-  obs[3] = state[3];
-  obs[4] = state[4];
+  obs[3] = seen[3];
+  obs[4] = seen[4];
   obs[5] = yaw_error;
-  for (int i = 6; i < 12; ++i) obs[i] = state[i];
+  for (int i = 6; i < 12; ++i) obs[i] = seen[i];
   n = 12;
 #endif
 #if INTEGRAL
@@ -257,16 +271,16 @@ void quadcurr_policy_step(quadcurr_policy_state_t *memory, const float state[12]
 #if DISTURBANCE
   float body_z[3]; /* where this step's thrust will point, R = Rz(yaw) Ry(pitch) Rx(roll) */
   {{
-    const float cr = cosf(state[3]), sr = sinf(state[3]), cp = cosf(state[4]), sp = sinf(state[4]);
+    const float cr = cosf(seen[3]), sr = sinf(seen[3]), cp = cosf(seen[4]), sp = sinf(seen[4]);
     const float cy = cosf(yaw), sy = sinf(yaw);
     body_z[0] = cy * sp * cr + sy * sr;
     body_z[1] = sy * sp * cr - cy * sr;
     body_z[2] = cp * cr;
     float observed[3];
     for (int i = 0; i < 3; ++i) {{
-      const float residual = (state[6 + i] - memory->previous_velocity[i]) / CONTROL_DT - memory->expected_acceleration[i];
+      const float residual = (seen[6 + i] - memory->previous_velocity[i]) / CONTROL_DT - memory->expected_acceleration[i];
       memory->disturbance[i] += memory->stepped * DISTURBANCE_GAIN * (residual - memory->disturbance[i]);
-      memory->previous_velocity[i] = state[6 + i];
+      memory->previous_velocity[i] = seen[6 + i];
       observed[i] = memory->disturbance[i] / GRAVITY;
     }}
 #if HEADING_FRAME
@@ -437,6 +451,8 @@ def render_c(policy: LearnedPolicy, contract: ExportContract, version: str) -> d
         previous_action=int(settings.previous_action),
         disturbance=int(settings.disturbance_tau is not None),
         disturbance_gain=_float(min(1.0, 1.0 / (contract.control_hz * (settings.disturbance_tau or 1.0)))),
+        attitude_filter=int(settings.attitude_filter_tau is not None),
+        attitude_gain=_float(min(1.0, 1.0 / (contract.control_hz * (settings.attitude_filter_tau or 1.0)))),
         gravity=_float(contract.gravity or 0.0),
         bounded_mean=int(header.bounded_mean),
         action_scale=_float(header.action.scale),

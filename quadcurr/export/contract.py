@@ -31,6 +31,7 @@ MEMORY_PARTS = {  # name: (floats, what they are), in the order they are kept
         "previous body z axis (3), expected acceleration (3), previous body rates (3), "
         "expected angular acceleration (3), corrected flag",
     ),
+    "attitude_filter": (4, "the attitude filter: roll, pitch, yaw as observed (3, rad), started flag"),
 }
 
 
@@ -161,6 +162,7 @@ def contract_for(policy: LearnedPolicy, vehicle: Vehicle, control_hz: int) -> Ex
         "previous_action": observation.previous_action,
         "disturbance": observation.disturbance_tau is not None,
         "observers": observers is not None,
+        "attitude_filter": observation.attitude_filter_tau is not None,
     }
     memory = tuple(name for name in MEMORY_PARTS if used[name])
     return ExportContract(

@@ -118,15 +118,21 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
         constants = correction_constants(header.vehicle, header.action.observers, 1.0 / contract.control_hz)
         correction = _observe(g, constants, offsets["observers"], float(contract.control_hz))
         goal = correction["goal"]
-    error = g.op("Sub", g.columns("state", 0, 3), g.columns(goal, 0, 3))
+    memory_out: dict[str, str] = {}  # each memory part's next value, by name
+    seen = "state"  # the state as the policy observes it
+    if "attitude_filter" in contract.memory:
+        seen, memory_out["attitude_filter"] = _filter_attitude(
+            g, offsets["attitude_filter"], settings.attitude_filter_tau, contract.control_hz
+        )
+    error = g.op("Sub", g.columns(seen, 0, 3), g.columns(goal, 0, 3))
     if settings.clip_position is not None:
         clip = g.const(settings.clip_position)
         factor = g.op("Min", g.const(1.0), g.op("Div", clip, g.op("Max", g.norm(error), g.const(1e-12))))
         error = g.op("Mul", error, factor)
-    yaw = g.columns("state", 5, 6)
+    yaw = g.columns(seen, 5, 6)
     yaw_error = g.wrap(g.op("Sub", yaw, g.columns(goal, 3, 4)))
-    roll_pitch = g.columns("state", 3, 5)
-    velocity, rates = g.columns("state", 6, 9), g.columns("state", 9, 12)
+    roll_pitch = g.columns(seen, 3, 5)
+    velocity, rates = g.columns(seen, 6, 9), g.columns(seen, 9, 12)
     scaled = g.op("Mul", error, g.const(settings.position_scale))
     if settings.kind == "heading":
         cos, sin = g.op("Cos", yaw), g.op("Sin", yaw)
@@ -140,7 +146,6 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
         ]
     else:
         parts = [scaled, roll_pitch, yaw_error, velocity, rates]
-    memory_out: dict[str, str] = {}  # each memory part's next value, by name
     if "integral" in contract.memory:
         integrand = g.op("Concat", error, yaw_error, axis=1)
         if settings.integral_zone is not None:
@@ -170,7 +175,7 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
         estimate = g.op("Add", estimate, change)
         observed = g.op("Mul", estimate, g.const(1.0 / contract.gravity))
         parts.append(g.heading(observed, cos, sin) if settings.kind == "heading" else observed)
-        body_z = g.body_z(g.columns("state", 3, 6))
+        body_z = g.body_z(g.columns(seen, 3, 6))
     h = g.op("Concat", *parts, axis=1)
     activation = {"tanh": "Tanh", "relu": "Relu"}[header.activation]
     for i, (w, b) in enumerate(zip(policy.weights, policy.biases)):
@@ -210,6 +215,18 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
     helper.set_model_props(model, contract.metadata())
     onnx.checker.check_model(model, full_check=True)
     return model
+
+
+def _filter_attitude(g: _Graph, base: int, tau: float, hz: float) -> tuple[str, str]:
+    """``PolicyMemory``'s attitude filter: the state with its roll, pitch, yaw low-passed, and
+    the filter's memory out."""
+    previous, started = g.columns("memory", base, base + 3), g.columns("memory", base + 3, base + 4)
+    measured = g.columns("state", 3, 6)
+    moved = g.op("Add", previous, g.op("Mul", g.const(min(1.0, 1.0 / (hz * tau))), g.wrap(g.op("Sub", measured, previous))))
+    filtered = g.wrap(g.op("Where", g.op("Greater", started, g.const(0.5)), moved, measured))
+    seen = g.op("Concat", g.columns("state", 0, 3), filtered, g.columns("state", 6, 12), axis=1)
+    ones = g.op("Add", g.op("Mul", started, g.const(0.0)), g.const(1.0))
+    return seen, g.op("Concat", filtered, ones, axis=1)
 
 
 def _observe(g: _Graph, c: CorrectionConstants, base: int, hz: float) -> dict[str, str]:

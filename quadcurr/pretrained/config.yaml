@@ -57,6 +57,7 @@ task:
     previous_action: false
     action_history: 1
     disturbance_tau: null
+    attitude_filter_tau: null
   reward:
     constant: 25.0
     target_weight: 20.0

@@ -30,6 +30,11 @@ same code in training and in the deployed controller, reset at every episode:
   (its thrust along the body z axis, less gravity), low-passed with this time constant, in
   units of g (heading frame for ``heading``). Unlike the integral it shows a weaker motor set,
   a heavier drone or a steady force within a few τ, whatever the position error.
+
+``attitude_filter_tau`` > 0 low-passes the measured roll, pitch and yaw before anything above
+sees them (first order, gain min(1, dt/τ) per step, started at the first measurement after a
+reset): on a real estimate the attitude's noise, turned into thrust tilt by the policy, is
+what keeps the drone jittering around its target; the filter trades it for a little lag.
 """
 
 from __future__ import annotations
@@ -58,6 +63,7 @@ class ObservationSettings:
     previous_action: bool = False
     action_history: int = 1  # how many of the last actions previous_action observes, the newest first
     disturbance_tau: float | None = None  # s; None: no disturbance estimate in the observation
+    attitude_filter_tau: float | None = None  # s; None: the attitude as measured
 
     def __post_init__(self) -> None:
         check(self.position_scale > 0, "position_scale", f"must be positive, got {self.position_scale}")
@@ -65,6 +71,7 @@ class ObservationSettings:
         check(self.integral_limit > 0, "integral_limit", f"must be positive, got {self.integral_limit}")
         check_positive_or_null(self.integral_zone, "integral_zone")
         check_positive_or_null(self.disturbance_tau, "disturbance_tau")
+        check_positive_or_null(self.attitude_filter_tau, "attitude_filter_tau")
         check(self.action_history >= 1, "action_history", f"must be at least 1, got {self.action_history}")
         check(
             self.action_history == 1 or self.previous_action,
@@ -74,7 +81,7 @@ class ObservationSettings:
         check(
             self.kind != "paper" or not self.has_memory,
             "kind",
-            "the paper's raw state has no target to integrate or memory; use relative or heading",
+            "the paper's raw state has no target to integrate or memory (or filter); use relative or heading",
         )
         check_positive_or_null(self.clip_position, "clip_position")
 
@@ -96,7 +103,13 @@ class ObservationSettings:
 
     @property
     def has_memory(self) -> bool:
-        return self.integral_gain > 0 or self.previous_action or self.disturbance_tau is not None
+        """Whether an observation depends on more than the current state and target."""
+        return (
+            self.integral_gain > 0
+            or self.previous_action
+            or self.disturbance_tau is not None
+            or self.attitude_filter_tau is not None
+        )
 
 
 @dataclass(frozen=True)
@@ -129,16 +142,20 @@ class PolicyMemory:
         self.previous_velocity = np.zeros((n, 3))
         self.expected_acceleration = np.full((n, 3), np.nan)  # NaN: no step taken since the reset
         self.body_z = np.zeros((n, 3))  # at the last observation, where the next action acts
+        self.attitude = np.full((n, 3), np.nan)  # the filtered roll, pitch, yaw; NaN: none since the reset
 
     def reset(self, indices: np.ndarray | slice = slice(None)) -> None:
         self.integral[indices] = 0.0
         self.actions[indices] = 0.0
         self.disturbance[indices] = 0.0
         self.expected_acceleration[indices] = np.nan
+        self.attitude[indices] = np.nan
 
     def observe(self, states: np.ndarray, targets: np.ndarray, indices: np.ndarray | slice = slice(None)) -> np.ndarray:
         """The observation of drones ``indices`` now, after integrating their current error."""
         s = self.settings
+        if s.attitude_filter_tau is not None:
+            states = self._filter_attitude(states, indices)
         obs = observe(states, targets, s)
         if not s.has_memory:
             return obs
@@ -164,6 +181,19 @@ class PolicyMemory:
     def previous_action(self) -> np.ndarray:
         """(N, 4) the action each drone took at the step before (zeros after a reset)."""
         return self.actions[:, :4]
+
+    def _filter_attitude(self, states: np.ndarray, indices: np.ndarray | slice) -> np.ndarray:
+        """``states`` with the attitude of drones ``indices`` low-passed (yaw across ±π)."""
+        assert self.settings.attitude_filter_tau is not None
+        measured = states[:, EULER]
+        previous = self.attitude[indices]
+        gain = min(1.0, self.dt / self.settings.attitude_filter_tau)
+        fresh = np.isnan(previous[:, :1])
+        filtered = wrap_angle(np.where(fresh, measured, previous + gain * wrap_angle(measured - previous)))
+        self.attitude[indices] = filtered
+        states = states.copy()
+        states[:, EULER] = filtered
+        return states
 
     def _observe_disturbance(self, states: np.ndarray, indices: np.ndarray | slice) -> np.ndarray:
         """Update the estimate of drones ``indices`` with the step that led to ``states``."""
