@@ -16,12 +16,14 @@ install: $(STAMP)
 train: $(STAMP)
 	$(BIN)/quadcurr train curriculum=three_stage
 
+# the default tests, a file per worker process (module fixtures are built once)
+TEST_WORKERS ?= 2
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 
 # every test, the slow ones (real sweeps through launchers) included
 test-slow: $(STAMP)
-	$(BIN)/python -m pytest -q -m "slow or not slow"
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile -m "slow or not slow"
 
 # sweeps through the submitit launcher on a real one-node SLURM cluster started on this
 # machine; installs Debian's slurm-wlm and munge first when they are missing (needs root)
