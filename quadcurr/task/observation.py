@@ -33,8 +33,9 @@ same code in training and in the deployed controller, reset at every episode:
 
 ``attitude_filter_tau`` > 0 low-passes the measured roll, pitch and yaw before anything above
 sees them (first order, gain min(1, dt/τ) per step, started at the first measurement after a
-reset): on a real estimate the attitude's noise, turned into thrust tilt by the policy, is
-what keeps the drone jittering around its target; the filter trades it for a little lag.
+reset): the attitude's noise, turned into thrust tilt by the policy, keeps a drone jittering
+around its target, and the filter trades it for lag (measured in docs/robustness-2026-12-17.md:
+no gain over the spread between training seeds once trained in, so off in every curriculum).
 """
 
 from __future__ import annotations
