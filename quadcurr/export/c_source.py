@@ -15,6 +15,7 @@ import numpy as np
 
 from quadcurr.controllers.learned import LearnedPolicy
 from quadcurr.export.contract import CorrectionConstants, ExportContract, correction_constants
+from quadcurr.task.observers import low_pass_gain
 
 HEADER_NAME = "quadcurr_policy.h"
 SOURCE_NAME = "quadcurr_policy.c"
@@ -417,13 +418,14 @@ def _correction_defines(c: CorrectionConstants | None) -> dict[str, str | int]:
 def render_c(policy: LearnedPolicy, contract: ExportContract, version: str) -> dict[str, str]:
     """``{file name: text}`` of the header and source for ``policy``."""
     header, settings = policy.header, policy.header.observation
+    dt = 1.0 / contract.control_hz
     facts = "\n".join(f" * {key}: {value}" for key, value in contract.metadata().items())
     weights = "\n".join(
         _array(f"W{i}", w) + "\n" + _array(f"B{i}", b) for i, (w, b) in enumerate(zip(policy.weights, policy.biases))
     )
     activation = {"tanh": "tanhf(x)", "relu": "(x) > 0.0f ? (x) : 0.0f"}[header.activation]
     observers = header.action.observers
-    correction = None if observers is None else correction_constants(header.vehicle, observers, 1.0 / contract.control_hz)
+    correction = None if observers is None else correction_constants(header.vehicle, observers, dt)
     header_text = _HEADER.format(
         version=version,
         facts=facts,
@@ -450,13 +452,13 @@ def render_c(policy: LearnedPolicy, contract: ExportContract, version: str) -> d
         integral_zone=_float(settings.integral_zone or 0.0),
         previous_action=int(settings.previous_action),
         disturbance=int(settings.disturbance_tau is not None),
-        disturbance_gain=_float(min(1.0, 1.0 / (contract.control_hz * (settings.disturbance_tau or 1.0)))),
+        disturbance_gain=_float(low_pass_gain(dt, settings.disturbance_tau) if settings.disturbance_tau else 0.0),
         attitude_filter=int(settings.attitude_filter_tau is not None),
-        attitude_gain=_float(min(1.0, 1.0 / (contract.control_hz * (settings.attitude_filter_tau or 1.0)))),
+        attitude_gain=_float(low_pass_gain(dt, settings.attitude_filter_tau) if settings.attitude_filter_tau else 0.0),
         gravity=_float(contract.gravity or 0.0),
         bounded_mean=int(header.bounded_mean),
         action_scale=_float(header.action.scale),
-        control_dt=_float(1.0 / contract.control_hz),
+        control_dt=_float(dt),
         max_rpm=_float(header.max_rpm),
         widest=max(settings.dim, *(w.shape[0] for w in policy.weights)),
         weights=weights,

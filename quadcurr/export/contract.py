@@ -11,7 +11,7 @@ import numpy as np
 
 from quadcurr.controllers.learned import LearnedPolicy
 from quadcurr.errors import PolicyLoadError
-from quadcurr.task.observers import ObserverSettings, mixer_matrix
+from quadcurr.task.observers import ObserverSettings, low_pass_gain, mixer_matrix
 from quadcurr.vehicle import Vehicle
 
 STATE_LAYOUT = (
@@ -75,9 +75,9 @@ def correction_constants(vehicle: Vehicle, settings: ObserverSettings, dt: float
         mass=vehicle.mass,
         gravity=vehicle.gravity,
         max_rpm=vehicle.max_rpm,
-        lift_gain=min(1.0, dt / settings.lift_tau) if settings.lift_tau is not None else 0.0,
+        lift_gain=low_pass_gain(dt, settings.lift_tau) if settings.lift_tau is not None else 0.0,
         lift_limit=settings.lift_limit,
-        torque_gain=min(1.0, dt / settings.torque_tau) if settings.torque_tau is not None else 0.0,
+        torque_gain=low_pass_gain(dt, settings.torque_tau) if settings.torque_tau is not None else 0.0,
         torque_limit=settings.torque_limit,
         motor_decay=decay,
         motor_mean=(1.0 - decay) * settings.motor_tau / dt if lagging else 0.0,

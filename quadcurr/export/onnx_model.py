@@ -17,6 +17,7 @@ from onnx import TensorProto, helper, numpy_helper
 
 from quadcurr.controllers.learned import LearnedPolicy
 from quadcurr.export.contract import CorrectionConstants, ExportContract, correction_constants
+from quadcurr.task.observers import low_pass_gain
 
 OPSET = 17
 # The motor correction's memory part (MEMORY_PARTS["observers"]), in order: name, floats.
@@ -170,7 +171,7 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
         residual = g.op(
             "Sub", g.op("Mul", g.op("Sub", velocity, previous_velocity), g.const(float(contract.control_hz))), expected
         )
-        gain = min(1.0, 1.0 / (contract.control_hz * settings.disturbance_tau))
+        gain = low_pass_gain(1.0 / contract.control_hz, settings.disturbance_tau)
         change = g.op("Mul", stepped, g.op("Mul", g.const(gain), g.op("Sub", residual, estimate)))
         estimate = g.op("Add", estimate, change)
         observed = g.op("Mul", estimate, g.const(1.0 / contract.gravity))
@@ -222,7 +223,7 @@ def _filter_attitude(g: _Graph, base: int, tau: float, hz: float) -> tuple[str, 
     the filter's memory out."""
     previous, started = g.columns("memory", base, base + 3), g.columns("memory", base + 3, base + 4)
     measured = g.columns("state", 3, 6)
-    moved = g.op("Add", previous, g.op("Mul", g.const(min(1.0, 1.0 / (hz * tau))), g.wrap(g.op("Sub", measured, previous))))
+    moved = g.op("Add", previous, g.op("Mul", g.const(low_pass_gain(1.0 / hz, tau)), g.wrap(g.op("Sub", measured, previous))))
     filtered = g.wrap(g.op("Where", g.op("Greater", started, g.const(0.5)), moved, measured))
     seen = g.op("Concat", g.columns("state", 0, 3), filtered, g.columns("state", 6, 12), axis=1)
     ones = g.op("Add", g.op("Mul", started, g.const(0.0)), g.const(1.0))

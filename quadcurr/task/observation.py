@@ -49,6 +49,7 @@ from quadcurr.configtools import check, check_positive_or_null
 from quadcurr.sim.base import EULER, OMEGA, POS, VEL
 from quadcurr.sim.rotations import euler_to_matrix, wrap_angle, yaw_rotation
 from quadcurr.task.actions import ActionSettings, actions_to_rpm
+from quadcurr.task.observers import low_pass_gain
 
 OBS_DIMS = {"paper": 12, "relative": 12, "heading": 13}
 
@@ -188,7 +189,7 @@ class PolicyMemory:
         assert self.settings.attitude_filter_tau is not None
         measured = states[:, EULER]
         previous = self.attitude[indices]
-        gain = min(1.0, self.dt / self.settings.attitude_filter_tau)
+        gain = low_pass_gain(self.dt, self.settings.attitude_filter_tau)
         fresh = np.isnan(previous[:, :1])
         filtered = wrap_angle(np.where(fresh, measured, previous + gain * wrap_angle(measured - previous)))
         self.attitude[indices] = filtered
@@ -203,7 +204,7 @@ class PolicyMemory:
         expected = self.expected_acceleration[indices]
         stepped = ~np.isnan(expected[:, 0])
         residual = (velocity - self.previous_velocity[indices]) / self.dt - np.where(stepped[:, None], expected, 0.0)
-        gain = min(1.0, self.dt / self.settings.disturbance_tau)
+        gain = low_pass_gain(self.dt, self.settings.disturbance_tau)
         estimate = self.disturbance[indices]
         estimate = np.where(stepped[:, None], estimate + gain * (residual - estimate), estimate)
         self.disturbance[indices] = estimate

@@ -27,12 +27,18 @@ def mixer_matrix(vehicle: Vehicle) -> np.ndarray:
     return np.stack([np.ones(4), xy[:, 1], -xy[:, 0], vehicle.km / vehicle.kf * vehicle.motor_spin])
 
 
+def low_pass_gain(dt: float, tau: float) -> float:
+    """A first-order low-pass's share of the way to its input per step of ``dt``: min(1, dt/τ).
+    Every filter here, in Python and in the exports, steps with this one gain."""
+    return min(1.0, dt / tau)
+
+
 class LowPassResidual:
     """``estimate += min(1, dt/τ) · (residual − estimate)`` where an expectation exists,
     clipped to ±``limit`` per component; drones can be cleared one by one (a new episode)."""
 
     def __init__(self, tau: float, limit: float, dt: float, shape: tuple[int, ...]) -> None:
-        self.gain, self.limit, self.shape = min(1.0, dt / tau), limit, shape
+        self.gain, self.limit, self.shape = low_pass_gain(dt, tau), limit, shape
         self.estimate = np.zeros((0, *shape))
         self.expecting = np.zeros(0, dtype=bool)  # whether the last step left an expectation
 
