@@ -3,10 +3,13 @@ of PPO training (env + learning) per preset; its ceiling is ``training/ceiling.p
 
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
 
 from quadcurr.envs.gym_env import QuadStabilizationEnv
 from quadcurr.envs.vec_env import QuadVecEnv
@@ -58,6 +61,24 @@ def vector_rate(
     return calls * n_envs / elapsed
 
 
+class _CollectionTimer(BaseCallback):
+    """Time SB3 spends collecting rollouts (policy calls, simulator, buffer); the rest of a
+    ``learn`` is the update and its bookkeeping."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.seconds, self._started = 0.0, 0.0
+
+    def _on_rollout_start(self) -> None:
+        self._started = time.perf_counter()
+
+    def _on_rollout_end(self) -> None:
+        self.seconds += time.perf_counter() - self._started
+
+    def _on_step(self) -> bool:
+        return True
+
+
 def ppo_rate(
     vehicle: Vehicle,
     sim: SimSettings,
@@ -66,15 +87,39 @@ def ppo_rate(
     ppo: PPOSettings,
     rollouts: int,
     seed: int,
-) -> float:
-    """Samples/s of PPO learning on the vector env: ``rollouts`` rollouts and updates, timed
-    after a first untimed one (torch warm-up, kernel compile)."""
+) -> tuple[float, float]:
+    """Samples/s of PPO learning on the vector env, and the share of its time spent
+    collecting rollouts: ``rollouts`` rollouts and updates, timed after a first untimed one
+    (torch warm-up, kernel compile)."""
     import torch
 
     torch.set_num_threads(ppo.torch_threads)
     env = QuadVecEnv(ppo.n_envs, vehicle, replace(sim, backend="vector"), task, domain, seed)
     model = new_ppo(env, ppo, seed)
     model.learn(total_timesteps=ppo.rollout_size)
+    timer = _CollectionTimer()
     start = time.perf_counter()
-    model.learn(total_timesteps=rollouts * ppo.rollout_size, reset_num_timesteps=False)
-    return rollouts * ppo.rollout_size / (time.perf_counter() - start)
+    model.learn(total_timesteps=rollouts * ppo.rollout_size, reset_num_timesteps=False, callback=timer)
+    elapsed = time.perf_counter() - start
+    return rollouts * ppo.rollout_size / elapsed, timer.seconds / elapsed
+
+
+def machine() -> dict[str, str | int | None]:
+    """What the numbers were measured on: they are ratios within one run, but the ratio of the
+    loop to its ceiling depends on the CPU (e.g. how fast its tanh is vectorized)."""
+    import platform
+
+    import torch
+
+    model = None
+    cpuinfo = Path("/proc/cpuinfo")
+    if cpuinfo.exists():
+        model = next(
+            (line.split(":", 1)[1].strip() for line in cpuinfo.read_text().splitlines() if line.startswith("model name")), None
+        )
+    return {
+        "cpu": model or platform.processor() or None,
+        "cores": os.cpu_count(),
+        "torch": torch.__version__,
+        "torch_cpu_capability": torch.backends.cpu.get_cpu_capability(),
+    }

@@ -130,11 +130,13 @@ def test_bench_reports_the_ppo_loop_against_its_update_ceiling(tmp_path: Path) -
         timeout=300,
     )
     assert result.returncode == 0, result.stderr
-    ppo = json.loads(out.read_text())["ppo"]
+    report = json.loads(out.read_text())
     for preset in ("paper", "fast"):
-        row = ppo[preset]
+        row = report["ppo"][preset]
         assert row["samples_per_s"] > 0 and row["update_ceiling_samples_per_s"] > 0
         assert row["fraction_of_ceiling"] == pytest.approx(row["samples_per_s"] / row["update_ceiling_samples_per_s"])
+        assert 0 < row["collection_share"] < 1
+    assert report["machine"]["cores"] >= 1 and report["machine"]["torch"].startswith("2.")
 
 
 def test_ppo_quick_is_fast_with_the_searched_step(composer) -> None:

@@ -26,7 +26,7 @@ BENCH_KEYS = {
 
 
 def bench(cfg: DictConfig) -> dict:
-    from quadcurr.bench import ppo_rate, pybullet_rate, vector_rate
+    from quadcurr.bench import machine, ppo_rate, pybullet_rate, vector_rate
     from quadcurr.config import load_domain, load_environment
     from quadcurr.configtools import build, reject_unknown
     from quadcurr.errors import ConfigError
@@ -44,6 +44,7 @@ def bench(cfg: DictConfig) -> dict:
     seconds, seed = float(cfg.min_seconds), int(cfg.seed)
 
     report: dict = {
+        "machine": machine(),
         "pybullet": {"n_envs": 1, "env_steps_per_s": pybullet_rate(vehicle, sim, task, domain, seconds, seed)},
         "vector": [{"n_envs": n, "env_steps_per_s": vector_rate(vehicle, sim, task, domain, n, seconds, seed)} for n in sizes],
     }
@@ -54,12 +55,13 @@ def bench(cfg: DictConfig) -> dict:
     }
     report["ppo"] = {}
     for name, ppo in presets.items():
-        loop = ppo_rate(vehicle, sim, task, domain, ppo, int(cfg.ppo_rollouts), seed)
+        loop, collecting = ppo_rate(vehicle, sim, task, domain, ppo, int(cfg.ppo_rollouts), seed)
         ceiling = ppo_update_ceiling(ppo, task.observation.dim, int(cfg.ppo_rollouts), seed)
         report["ppo"][name] = {
             "samples_per_s": loop,
             "update_ceiling_samples_per_s": ceiling,  # the update alone, plain PyTorch, no simulator
             "fraction_of_ceiling": loop / ceiling,
+            "collection_share": collecting,  # of the loop's time: rollouts (policy calls, simulator, buffer)
         }
     if {"paper", "fast"} <= set(presets):
         report["ppo"]["fast_vs_paper"] = report["ppo"]["fast"]["samples_per_s"] / report["ppo"]["paper"]["samples_per_s"]
