@@ -53,7 +53,6 @@ def _synthetic_policy(
     seed: int = 0,
     action_history: int = 1,
     attitude_filter_tau: float | None = None,
-    state_history: int = 1,
 ) -> LearnedPolicy:
     """Random weights behind the shipped header, changed to exercise every branch the export
     has: both observation kinds, integral (with a limit small enough to saturate), previous
@@ -71,7 +70,6 @@ def _synthetic_policy(
         action_history=action_history,
         disturbance_tau=0.2 if memory else None,
         attitude_filter_tau=attitude_filter_tau,
-        state_history=state_history,
     )
     header = dataclasses.replace(
         shipped.header,

@@ -235,29 +235,6 @@ def test_the_attitude_filter_by_hand() -> None:
         build(ObservationSettings, {"kind": "relative", "attitude_filter_tau": 0.0}, "task.observation")
 
 
-def test_the_state_history_by_hand() -> None:
-    """Three states seen: after a reset the first one fills the history, then each step shifts
-    the last one in, the newest first; a reset drone starts over, the other keeps its own."""
-    settings = ObservationSettings(kind="relative", state_history=3)
-    assert dict(settings.blocks)["state_history"] == 24 and settings.dim == 36
-    memory = PolicyMemory(settings, 2, dt=0.1)
-    states, targets = np.zeros((2, 12)), np.zeros((2, 4))
-
-    def seen_x(observation: np.ndarray) -> np.ndarray:  # the x error of the current state and of the two before
-        return observation[:, [0, 12, 24]]
-
-    for x, expected in ((1.0, [1.0, 1.0, 1.0]), (2.0, [2.0, 1.0, 1.0]), (3.0, [3.0, 2.0, 1.0])):
-        states[:, 0] = x
-        np.testing.assert_array_equal(seen_x(memory.observe(states, targets)), [expected] * 2)
-    memory.reset(np.array([1]))
-    states[:, 0] = 4.0
-    np.testing.assert_array_equal(seen_x(memory.observe(states, targets)), [[4.0, 3.0, 2.0], [4.0, 4.0, 4.0]])
-    states[1, 0] = 5.0
-    np.testing.assert_array_equal(seen_x(memory.observe(states[[1]], targets[[1]], np.array([1]))), [[5.0, 4.0, 4.0]])
-    with pytest.raises(ConfigError, match="state_history"):
-        build(ObservationSettings, {"kind": "relative", "state_history": 0}, "task.observation")
-
-
 def test_the_disturbance_estimate_by_hand() -> None:
     """Level, at rest, then a step with 10 % more RPM than hover: the model expects
     10·(1.1² − 1) = 2.1 m/s² up; the drone gained (0.1, 0, 0.1) m/s in 0.1 s, so the
@@ -289,7 +266,6 @@ def test_the_deployed_policy_remembers_exactly_as_in_training(vehicle: Vehicle) 
         previous_action=True,
         disturbance_tau=0.3,
         attitude_filter_tau=0.1,
-        state_history=3,
     )
     task = TaskSettings(observation=settings, episode_s=2.0)
     rng = np.random.default_rng(5)

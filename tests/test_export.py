@@ -172,11 +172,6 @@ def test_a_policy_at_another_rate_is_refused(vehicle, synthetic_policy) -> None:
         contract_for(synthetic_policy("heading", memory=True), vehicle, 50)
 
 
-def test_a_policy_observing_its_past_states_is_refused_by_name(vehicle, synthetic_policy) -> None:
-    with pytest.raises(PolicyLoadError, match="state_history"):
-        contract_for(synthetic_policy("heading", memory=True, state_history=2), vehicle, 30)
-
-
 def cli(tmp_path: Path, command: str, *overrides: str) -> subprocess.CompletedProcess:
     """``quadcurr <command> <overrides>`` run in ``tmp_path``."""
     return subprocess.run(

@@ -189,7 +189,6 @@ def test_a_later_stage_may_observe_more_memory(composer, tmp_path: Path) -> None
         ("+curriculum.stages.omega1.task.observation.previous_action=true", "curriculum.stages.omega2.task.observation"),
         ("curriculum.stages.omega1.stop.attempts=0", "curriculum.stages.omega1.stop.attempts"),
         ("task.observation.position_scale=0", "task.observation.position_scale"),
-        ("+curriculum.stages.omega3.task.observation.state_history=0", "curriculum.stages.omega3.task.observation.state_history"),
         ("ppo.critic_warmup=-1", "curriculum.stages.warmup.ppo.critic_warmup"),
         ("objective.metric=speed", "objective.metric"),
         ("objective.seeds=[0,0]", "objective.seeds"),

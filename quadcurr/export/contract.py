@@ -149,8 +149,6 @@ def contract_for(policy: LearnedPolicy, vehicle: Vehicle, control_hz: int) -> Ex
         raise PolicyLoadError(
             f"the policy was trained on a vehicle hovering at {header.hover_rpm:.1f} RPM, vehicle {vehicle.name} hovers at {vehicle.hover_rpm:.1f}"
         )
-    if header.observation.state_history > 1:
-        raise PolicyLoadError("a policy observing its past states (task.observation.state_history > 1) cannot be exported yet")
     observers = header.action.observers
     if observers is not None and header.vehicle != vehicle:
         raise PolicyLoadError(f"the policy's motor correction models its own vehicle, not vehicle {vehicle.name} as given")

@@ -31,11 +31,6 @@ same code in training and in the deployed controller, reset at every episode:
   units of g (heading frame for ``heading``). Unlike the integral it shows a weaker motor set,
   a heavier drone or a steady force within a few τ, whatever the position error.
 
-``state_history`` > 1 appends the state part of that many observations before this one, the
-newest first, as they were seen (noise included; repeats of the first one after a reset): a
-policy can average a noisy estimate itself, weighing lag against noise as its training asks,
-where a fixed filter cannot.
-
 ``attitude_filter_tau`` > 0 low-passes the measured roll, pitch and yaw before anything above
 sees them (first order, gain min(1, dt/τ) per step, started at the first measurement after a
 reset): the attitude's noise, turned into thrust tilt by the policy, keeps a drone jittering
@@ -71,7 +66,6 @@ class ObservationSettings:
     action_history: int = 1  # how many of the last actions previous_action observes, the newest first
     disturbance_tau: float | None = None  # s; None: no disturbance estimate in the observation
     attitude_filter_tau: float | None = None  # s; None: the attitude as measured
-    state_history: int = 1  # how many observed states the policy sees, the current one first
 
     def __post_init__(self) -> None:
         check(self.position_scale > 0, "position_scale", f"must be positive, got {self.position_scale}")
@@ -81,7 +75,6 @@ class ObservationSettings:
         check_positive_or_null(self.disturbance_tau, "disturbance_tau")
         check_positive_or_null(self.attitude_filter_tau, "attitude_filter_tau")
         check(self.action_history >= 1, "action_history", f"must be at least 1, got {self.action_history}")
-        check(self.state_history >= 1, "state_history", f"must be at least 1, got {self.state_history}")
         check(
             self.action_history == 1 or self.previous_action,
             "action_history",
@@ -104,8 +97,6 @@ class ObservationSettings:
             parts.append(("previous_action", 4 * self.action_history))
         if self.disturbance_tau is not None:
             parts.append(("disturbance", 3))
-        if self.state_history > 1:
-            parts.append(("state_history", OBS_DIMS[self.kind] * (self.state_history - 1)))
         return tuple(parts)
 
     @property
@@ -120,7 +111,6 @@ class ObservationSettings:
             or self.previous_action
             or self.disturbance_tau is not None
             or self.attitude_filter_tau is not None
-            or self.state_history > 1
         )
 
 
@@ -155,10 +145,6 @@ class PolicyMemory:
         self.expected_acceleration = np.full((n, 3), np.nan)  # NaN: no step taken since the reset
         self.body_z = np.zeros((n, 3))  # at the last observation, where the next action acts
         self.attitude = np.full((n, 3), np.nan)  # the filtered roll, pitch, yaw; NaN: none since the reset
-        width = OBS_DIMS[settings.kind] * (settings.state_history - 1)
-        self.history = np.full(
-            (n, width), np.nan, dtype=np.float32
-        )  # the states seen before, newest first; NaN: none since the reset
 
     def reset(self, indices: np.ndarray | slice = slice(None)) -> None:
         self.integral[indices] = 0.0
@@ -166,7 +152,6 @@ class PolicyMemory:
         self.disturbance[indices] = 0.0
         self.expected_acceleration[indices] = np.nan
         self.attitude[indices] = np.nan
-        self.history[indices] = np.nan
 
     def observe(self, states: np.ndarray, targets: np.ndarray, indices: np.ndarray | slice = slice(None)) -> np.ndarray:
         """The observation of drones ``indices`` now, after integrating their current error."""
@@ -192,8 +177,6 @@ class PolicyMemory:
             parts.append(self.actions[indices].astype(np.float32))
         if s.disturbance_tau is not None:
             parts.append(self._observe_disturbance(states, indices).astype(np.float32))
-        if s.state_history > 1:
-            parts.append(self._remember_state(obs, indices))
         return np.concatenate(parts, axis=1)
 
     @property
@@ -213,15 +196,6 @@ class PolicyMemory:
         states = states.copy()
         states[:, EULER] = filtered
         return states
-
-    def _remember_state(self, seen: np.ndarray, indices: np.ndarray | slice) -> np.ndarray:
-        """The states drones ``indices`` saw before (the first one repeated after a reset),
-        then ``seen`` shifted in as the newest."""
-        history = self.history[indices].copy()  # a slice would be a view of what is overwritten below
-        fresh = np.isnan(history[:, 0])
-        history[fresh] = np.tile(seen[fresh], self.settings.state_history - 1)
-        self.history[indices] = np.concatenate([seen, history[:, : -seen.shape[1]]], axis=1)
-        return history
 
     def _observe_disturbance(self, states: np.ndarray, indices: np.ndarray | slice) -> np.ndarray:
         """Update the estimate of drones ``indices`` with the step that led to ``states``."""
