@@ -139,22 +139,6 @@ def test_next_stage_starts_from_previous_final_policy(composer, tmp_path: Path, 
     assert loaded[0]["num_timesteps"] == stage1.num_timesteps
 
 
-@pytest.mark.parametrize("warmup, actor_learns", [(4096, False), (2048, True)])
-def test_a_critic_warmup_leaves_the_handed_on_actor_as_it_was(composer, tmp_path: Path, warmup: int, actor_learns: bool) -> None:
-    """Ω3 (two updates of 2048 samples) from Ω1's policy: with a warm-up over both only the
-    critic changes; over the first only, the second update moves the actor too."""
-    run_dir = tmp_path / "run"
-    train(omega1_omega3_cfg(composer, tmp_path, f"+curriculum.stages.omega3.ppo.critic_warmup={warmup}"), run_dir)
-    before, after = (
-        PPO.load(run_dir / stage / "final.zip", device="cpu").policy.state_dict() for stage in ("1_omega1", "2_omega3")
-    )
-    actor = [k for k in before if k.startswith(("mlp_extractor.policy_net", "action_net")) or k == "log_std"]
-    critic = [k for k in before if k.startswith(("mlp_extractor.value_net", "value_net"))]
-    assert actor and critic and len(actor) + len(critic) == len(before)
-    assert all(not torch.equal(before[k], after[k]) for k in critic)
-    assert any(not torch.equal(before[k], after[k]) for k in actor) == actor_learns
-
-
 def test_a_later_stage_may_observe_more_memory(composer, tmp_path: Path) -> None:
     """Ω3 adds the previous action to what Ω1 saw: Ω1's policy is widened into it."""
     run_dir = tmp_path / "run"
@@ -189,7 +173,6 @@ def test_a_later_stage_may_observe_more_memory(composer, tmp_path: Path) -> None
         ("+curriculum.stages.omega1.task.observation.previous_action=true", "curriculum.stages.omega2.task.observation"),
         ("curriculum.stages.omega1.stop.attempts=0", "curriculum.stages.omega1.stop.attempts"),
         ("task.observation.position_scale=0", "task.observation.position_scale"),
-        ("ppo.critic_warmup=-1", "curriculum.stages.warmup.ppo.critic_warmup"),
         ("objective.metric=speed", "objective.metric"),
         ("objective.seeds=[0,0]", "objective.seeds"),
         ("objective.seeds=[]", "objective.seeds"),

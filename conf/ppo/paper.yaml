@@ -19,4 +19,3 @@ activation: tanh
 log_std_init: 0.0
 bounded_mean: false     # SB3's stock MlpPolicy, as the paper used
 torch_threads: 1
-critic_warmup: 0         # ours: samples a stage from a trained policy first trains only the critic

@@ -98,7 +98,6 @@ ppo:
   log_std_init: -1.4
   bounded_mean: true
   torch_threads: 1
-  critic_warmup: 0
 dynamics:
   name: nominal
   mass_scale:

@@ -17,10 +17,3 @@ class BoundedMeanPolicy(ActorCriticPolicy):
         super()._build(lr_schedule)
         # Tanh has no parameters, so the optimizer _build made still holds every one of them.
         self.action_net = nn.Sequential(self.action_net, nn.Tanh())
-
-
-def set_actor_learning(policy: ActorCriticPolicy, learning: bool) -> None:
-    """Let PPO's updates change the actor (its MLP, mean head and noise) or only the critic:
-    a parameter without a gradient is skipped by Adam and by the gradient clipping."""
-    for parameter in (*policy.mlp_extractor.policy_net.parameters(), *policy.action_net.parameters(), policy.log_std):
-        parameter.requires_grad_(learning)

@@ -36,15 +36,10 @@ class PPOSettings:
     # learning (training/policy.py); false gives SB3's stock MlpPolicy.
     bounded_mean: bool = True
     torch_threads: int = 1
-    # Samples at the start of a stage (of each attempt) that begins from a trained policy during
-    # which only the critic learns: on a new domain the critic's values are the old domain's,
-    # and the first updates on their advantages can undo what the handed-on actor could do.
-    critic_warmup: int = 0
 
     def __post_init__(self) -> None:
         for name in ("n_envs", "n_steps", "batch_size", "n_epochs", "torch_threads"):
             check(getattr(self, name) >= 1, name, f"must be at least 1, got {getattr(self, name)}")
-        check(self.critic_warmup >= 0, "critic_warmup", f"must be non-negative, got {self.critic_warmup}")
         check_positive_or_null(self.target_kl, "target_kl")
         check(self.learning_rate > 0, "learning_rate", f"must be positive, got {self.learning_rate}")
         check(0 < self.gamma <= 1, "gamma", f"must lie in (0, 1], got {self.gamma}")

@@ -31,7 +31,6 @@ from quadcurr.task.dynamics import DynamicsRanges
 from quadcurr.training.autocurriculum import start_distribution, training_starts
 from quadcurr.training.curriculum import Stage, TrainPlan
 from quadcurr.training.monitor import RolloutMonitor
-from quadcurr.training.policy import set_actor_learning
 from quadcurr.training.ppo import load_ppo, new_ppo, save_checkpoint
 from quadcurr.training.progress import StageProgress
 
@@ -211,8 +210,6 @@ class StageRun:
         }
         if "ecr" in metrics:
             record.ecr_history.append((record.timesteps, metrics["ecr"]))
-        if self.first_policy is not None and self.stage.ppo.critic_warmup > 0:  # this rollout's update
-            set_actor_learning(self.model.policy, self._attempt_timesteps > self.stage.ppo.critic_warmup)
         success = None
         auto = self.stage.auto
         if auto is not None and self._difficulty < 1 and record.timesteps - record.last_difficulty_check_at >= auto.every:
