@@ -1,17 +1,22 @@
 # Towards a real Crazyflie (experimental; docs/robustness-2026-12-17.md): three_stage's stages
-# on the model, then Ω3 again with the observers correcting the RPMs (thrust, weight, unequal
-# motors) and the last four actions added to what the policy observes (its inputs widened with
-# zero weights), on motors from instant to 100 ms, 0–40 ms latency and the onboard estimate's
-# noise, a share of the drones flying the model itself so the policy keeps it. The stage's spec
-# checks fly the model and three corners and hand on the policy whose worst corner is best:
-# slow motors are learnt after ~2.5 M samples, and the noise corner is the one that swings.
-# The observers stay on in the deployed policy and its export. Not in training: the constant
-# force and the target shift against it.
+# on the model; Ω3 once more with the onboard estimate's noise (its checks: the model and the
+# noise), because the memory stage mostly keeps the noise robustness it starts with; then Ω3
+# again with the observers correcting the RPMs (thrust, weight, unequal motors) and the last
+# four actions added to what the policy observes (its inputs widened with zero weights), on
+# motors from instant to 100 ms, 0–40 ms latency and the same noise, a share of the drones
+# flying the model itself so the policy keeps it. That stage's spec checks fly the model and
+# three corners and hand on the policy whose worst corner is best: slow motors are learnt
+# after ~1–2.5 M samples, and the noise check falls as they are. The observers stay on in the
+# deployed policy and its export. Not in training: the constant force and the target shift
+# against it.
 defaults:
   - /stage@stages.warmup: warmup_hover
   - /stage@stages.omega1: omega1_hover
   - /stage@stages.omega2: omega2_pose
   - /stage@stages.omega3: omega3_velocity
+  - /stage@stages.omega3_noisy: omega3_velocity
+  - /dynamics@stages.omega3_noisy.check_dynamics.model: nominal
+  - /dynamics@stages.omega3_noisy.check_dynamics.noisy_estimate: noisy_estimate
   - /stage@stages.lag_memory: omega3_velocity
   - /dynamics@stages.lag_memory.check_dynamics.model: nominal
   - /dynamics@stages.lag_memory.check_dynamics.slow_motors: slow_motors
@@ -19,6 +24,10 @@ defaults:
   - /dynamics@stages.lag_memory.check_dynamics.noisy_estimate: noisy_estimate
 name: sim2real
 stages:
+  omega3_noisy:
+    dynamics:
+      observation_noise: ${curriculum.stages.lag_memory.dynamics.observation_noise}
+    stop: {max_timesteps: 1_500_000}  # its checks met 98 % after 0.26–1.05 M samples (4 of 5 seeds)
   lag_memory:
     task:
       action:
