@@ -40,4 +40,4 @@ stages:
       observation_noise: {position_m: 0.002, attitude_rad: 0.02, velocity_mps: 0.02, rates_radps: 0.02}
       nominal_share: 0.3    # without it the lag-trained policy loses the model (4–11 points on every corner)
     ppo: {learning_rate: 5.0e-5}  # at 1e-4 the noise in training cost the slow motors (3–11 %)
-    stop: {max_timesteps: 4_500_000}  # the corners' best balance came at 3.4–4.2 M; after it every one falls
+    stop: {max_timesteps: 4_500_000}  # the corners' best balance came at 1.8–4.2 M (3.4–4.2 M without the noise stage)
