@@ -53,10 +53,11 @@ def _synthetic_policy(
     seed: int = 0,
     action_history: int = 1,
     attitude_filter_tau: float | None = None,
+    attitude_filter_rates: bool = False,
 ) -> LearnedPolicy:
     """Random weights behind the shipped header, changed to exercise every branch the export
     has: both observation kinds, integral (with a limit small enough to saturate), previous
-    actions (one or a history), disturbance observer and attitude filter, both activations, bounded or clipped
+    actions (one or a history), disturbance observer and attitude filter (low-pass or complementary), both activations, bounded or clipped
     means. Weights are large enough that actions reach their limits."""
     shipped = load_policy()
     observation = ObservationSettings(
@@ -70,6 +71,7 @@ def _synthetic_policy(
         action_history=action_history,
         disturbance_tau=0.2 if memory else None,
         attitude_filter_tau=attitude_filter_tau,
+        attitude_filter_rates=attitude_filter_rates,
     )
     header = dataclasses.replace(
         shipped.header,

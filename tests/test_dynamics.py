@@ -21,6 +21,7 @@ from quadcurr.errors import ConfigError
 from quadcurr.evaluation.rollout import draw_mismatch, fly
 from quadcurr.sim import SimSettings, make_simulator
 from quadcurr.sim.perturbation import Perturbation
+from quadcurr.sim.rotations import wrap_angle
 from quadcurr.task.actions import ActionSettings
 from quadcurr.task.domains import InitDomain, PositionRegion
 from quadcurr.task.dynamics import load_dynamics
@@ -233,6 +234,37 @@ def test_the_attitude_filter_by_hand() -> None:
     np.testing.assert_array_equal(states[:, 3], 0.0)  # the caller's states are left as measured
     with pytest.raises(ConfigError, match="attitude_filter_tau"):
         build(ObservationSettings, {"kind": "relative", "attitude_filter_tau": 0.0}, "task.observation")
+
+
+def test_the_complementary_attitude_filter_turns_with_the_rates_and_averages_the_noise() -> None:
+    """Predicting with the observed rates, the filter follows a steady turn exactly (a
+    low-pass lags it), averages white noise on the measured attitude down, and is refused
+    without a gain to correct with."""
+    dt, steps, n = 1 / 30, 90, 400
+    rates_filter = PolicyMemory(
+        ObservationSettings(kind="relative", attitude_filter_tau=dt / 0.1, attitude_filter_rates=True), n, dt
+    )
+    low_pass = PolicyMemory(ObservationSettings(kind="relative", attitude_filter_tau=dt / 0.1), n, dt)
+    rng = np.random.default_rng(0)
+    states, targets = np.zeros((n, 12)), np.zeros((n, 4))
+    states[:, 11] = 0.5  # yawing at 0.5 rad/s, level: the yaw rate is the world z rate
+    errors = {"rates": [], "low-pass": [], "measured": []}
+    for step in range(steps):
+        truth = np.array([0.0, 0.0, wrap_angle(0.5 * dt * step)])
+        noisy = states.copy()
+        noisy[:, 3:6] = truth + rng.normal(0.0, 0.02, (n, 3))
+        for name, memory in (("rates", rates_filter), ("low-pass", low_pass)):
+            errors[name].append(wrap_angle(memory.observe(noisy, targets)[:, 3:6] - truth))
+        errors["measured"].append(noisy[:, 3:6] - truth)
+    settled = {name: np.array(e[30:]) for name, e in errors.items()}
+    assert abs(settled["rates"][..., 2].mean()) < 1e-3  # no lag behind the turn
+    assert settled["low-pass"][..., 2].mean() < -0.1  # 0.5 rad/s · (τ − dt) behind
+    measured_std = settled["measured"].std()
+    assert 0.018 < measured_std < 0.022
+    assert settled["rates"].std() < 0.3 * measured_std  # √(k / (2 − k)) = 0.23 for k = 0.1
+    with pytest.raises(ConfigError, match="attitude_filter_tau too") as info:
+        build(ObservationSettings, {"kind": "relative", "attitude_filter_rates": True}, "task.observation")
+    assert info.value.key == "task.observation.attitude_filter_rates"
 
 
 def test_the_disturbance_estimate_by_hand() -> None:

@@ -57,6 +57,9 @@ POLICIES = {
     "heading+memory, attitude filtered, corrected": lambda make: with_correction(
         make("heading", memory=True, seed=4, attitude_filter_tau=0.1), ObserverSettings()
     ),
+    "relative+memory, complementary attitude filter": lambda make: make(
+        "relative", memory=True, seed=5, attitude_filter_tau=0.3, attitude_filter_rates=True
+    ),
 }
 
 

@@ -12,7 +12,7 @@ import pytest
 
 from quadcurr.sim import SimSettings, make_simulator
 from quadcurr.sim.agreement import backend_agreement
-from quadcurr.sim.rotations import euler_to_quat, quat_to_euler
+from quadcurr.sim.rotations import euler_rates, euler_to_matrix, euler_to_quat, quat_to_euler
 from quadcurr.task.domains import InitDomain, PositionRegion
 from quadcurr.vehicle import Motor, Vehicle
 
@@ -94,6 +94,20 @@ def test_euler_conventions_match_pybullet() -> None:
         assert min(np.abs(q - theirs).max(), np.abs(q + theirs).max()) < 1e-12
         np.testing.assert_allclose(p.getEulerFromQuaternion(q.tolist()), e, atol=1e-9)
     np.testing.assert_allclose(quat_to_euler(ours), euler, atol=1e-9)
+
+
+def test_euler_rates_turn_the_attitude_by_the_world_angular_velocity() -> None:
+    """Moving the Euler angles at ``euler_rates`` turns the rotation as dR/dt = [ω]× R."""
+    rng = np.random.default_rng(4)
+    euler = rng.uniform([-1.2, -1.2, -3.1], [1.2, 1.2, 3.1], (50, 3))
+    omega = rng.uniform(-5, 5, (50, 3))
+    h = 1e-6
+    rates = euler_rates(euler, omega)
+    turning = (euler_to_matrix(euler + h * rates) - euler_to_matrix(euler - h * rates)) / (2 * h)
+    wx, wy, wz = omega[:, 0], omega[:, 1], omega[:, 2]
+    zero = np.zeros(50)
+    skew = np.stack([np.stack([zero, -wz, wy], -1), np.stack([wz, zero, -wx], -1), np.stack([-wy, wx, zero], -1)], -2)
+    np.testing.assert_allclose(turning, skew @ euler_to_matrix(euler), atol=1e-6)
 
 
 def test_backends_agree_over_one_second(vehicle: Vehicle) -> None:

@@ -18,7 +18,8 @@ observation:
   previous_action: false  # append the action of the step before (for motor lag and latency)
   action_history: 1       # with previous_action: how many of the last actions, the newest first
   disturbance_tau: null   # s: > 0 appends a disturbance observer's estimate (offsets, forces); null = off
-  attitude_filter_tau: null  # s: > 0 low-passes the observed roll, pitch, yaw (estimate noise); null = as measured
+  attitude_filter_tau: null  # s: > 0 filters the observed roll, pitch, yaw (estimate noise); null = as measured
+  attitude_filter_rates: false  # the filter predicts with the observed angular velocity (complementary); else a low-pass
 reward:                   # R = 25 − 20·Te − 100·E + 20·S − 18·we
   constant: 25.0
   target_weight: 20.0

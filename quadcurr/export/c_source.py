@@ -51,6 +51,7 @@ typedef struct {{
   float expected_acceleration[3]; /* what the last RPMs should give on the model, */
   float stepped;                  /* 1 once a step has been taken since the reset */
   float attitude[3];        /* the attitude filter: roll, pitch, yaw as observed (rad), */
+  float attitude_rates[3];  /* the angular velocity it last saw (rad/s, world), */
   float filtering;          /* 1 once it has a measurement since the reset */
   /* The motor correction (QUADCURR_POLICY_MOTOR_CORRECTION; unused otherwise): its estimates */
   float lift;                  /* along body z (m/s^2), */
@@ -95,6 +96,7 @@ _SOURCE = """\
 #define DISTURBANCE_GAIN {disturbance_gain} /* dt / tau */
 #define ATTITUDE_FILTER {attitude_filter}
 #define ATTITUDE_GAIN {attitude_gain} /* dt / tau */
+#define ATTITUDE_RATES {attitude_rates} /* predict with the angular velocity (a complementary filter) */
 #define GRAVITY {gravity}
 #define BOUNDED_MEAN {bounded_mean}
 #define ACTION_SCALE {action_scale}
@@ -152,6 +154,16 @@ static void body_rotation(const float euler[3], float r[9]) {{
 }}
 #endif
 
+#if ATTITUDE_RATES
+/* roll, pitch, yaw rates at attitude euler for the world angular velocity w (R = Rz Ry Rx) */
+static void euler_rates(const float euler[3], const float w[3], float out[3]) {{
+  const float cy = cosf(euler[2]), sy = sinf(euler[2]);
+  out[0] = (cy * w[0] + sy * w[1]) / cosf(euler[1]);
+  out[1] = cy * w[1] - sy * w[0];
+  out[2] = w[2] + out[0] * sinf(euler[1]);
+}}
+#endif
+
 #if HEADING_FRAME
 /* a world vector in the frame turned by yaw about z */
 static void heading(const float v[3], float c, float s, float out[3]) {{
@@ -201,10 +213,21 @@ void quadcurr_policy_step(quadcurr_policy_state_t *memory, const float state[12]
 #endif
   float seen[12]; /* the state as the policy observes it */
   for (int i = 0; i < 12; ++i) seen[i] = state[i];
-#if ATTITUDE_FILTER /* roll, pitch, yaw low-passed, from the first measurement after a reset */
+#if ATTITUDE_FILTER /* roll, pitch, yaw filtered, from the first measurement after a reset */
+  float predicted[3] = {{memory->attitude[0], memory->attitude[1], memory->attitude[2]}};
+#if ATTITUDE_RATES /* turned by the trapezoid of the last and the current angular velocity */
+  float before[3], now[3];
+  euler_rates(memory->attitude, memory->attitude_rates, before);
+  euler_rates(memory->attitude, &state[9], now);
   for (int i = 0; i < 3; ++i) {{
-    const float measured = state[3 + i], previous = memory->attitude[i];
-    memory->attitude[i] = wrapf(memory->filtering > 0.5f ? previous + ATTITUDE_GAIN * wrapf(measured - previous) : measured);
+    predicted[i] += 0.5f * CONTROL_DT * (before[i] + now[i]);
+    memory->attitude_rates[i] = state[9 + i];
+  }}
+#endif
+  for (int i = 0; i < 3; ++i) {{
+    const float measured = state[3 + i];
+    memory->attitude[i] =
+        wrapf(memory->filtering > 0.5f ? predicted[i] + ATTITUDE_GAIN * wrapf(measured - predicted[i]) : measured);
     seen[3 + i] = memory->attitude[i];
   }}
   memory->filtering = 1.0f;
@@ -455,6 +478,7 @@ def render_c(policy: LearnedPolicy, contract: ExportContract, version: str) -> d
         disturbance_gain=_float(low_pass_gain(dt, settings.disturbance_tau) if settings.disturbance_tau else 0.0),
         attitude_filter=int(settings.attitude_filter_tau is not None),
         attitude_gain=_float(low_pass_gain(dt, settings.attitude_filter_tau) if settings.attitude_filter_tau else 0.0),
+        attitude_rates=int(settings.attitude_filter_rates),
         gravity=_float(contract.gravity or 0.0),
         bounded_mean=int(header.bounded_mean),
         action_scale=_float(header.action.scale),

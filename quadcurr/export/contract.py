@@ -31,7 +31,11 @@ MEMORY_PARTS = {  # name: (floats, what they are), in the order they are kept
         "previous body z axis (3), expected acceleration (3), previous body rates (3), "
         "expected angular acceleration (3), corrected flag",
     ),
-    "attitude_filter": (4, "the attitude filter: roll, pitch, yaw as observed (3, rad), started flag"),
+    "attitude_filter": (
+        7,
+        "the attitude filter: roll, pitch, yaw as observed (3, rad), the angular velocity it last saw (3, rad/s, world), "
+        "started flag",
+    ),
 }
 
 

@@ -123,7 +123,7 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
     seen = "state"  # the state as the policy observes it
     if "attitude_filter" in contract.memory:
         seen, memory_out["attitude_filter"] = _filter_attitude(
-            g, offsets["attitude_filter"], settings.attitude_filter_tau, contract.control_hz
+            g, offsets["attitude_filter"], settings.attitude_filter_tau, settings.attitude_filter_rates, contract.control_hz
         )
     error = g.op("Sub", g.columns(seen, 0, 3), g.columns(goal, 0, 3))
     if settings.clip_position is not None:
@@ -218,16 +218,33 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
     return model
 
 
-def _filter_attitude(g: _Graph, base: int, tau: float, hz: float) -> tuple[str, str]:
-    """``PolicyMemory``'s attitude filter: the state with its roll, pitch, yaw low-passed, and
+def _filter_attitude(g: _Graph, base: int, tau: float, rates: bool, hz: float) -> tuple[str, str]:
+    """``PolicyMemory``'s attitude filter: the state with its roll, pitch, yaw filtered, and
     the filter's memory out."""
-    previous, started = g.columns("memory", base, base + 3), g.columns("memory", base + 3, base + 4)
-    measured = g.columns("state", 3, 6)
-    moved = g.op("Add", previous, g.op("Mul", g.const(low_pass_gain(1.0 / hz, tau)), g.wrap(g.op("Sub", measured, previous))))
+    previous, seen_rates = g.columns("memory", base, base + 3), g.columns("memory", base + 3, base + 6)
+    started = g.columns("memory", base + 6, base + 7)
+    measured, now = g.columns("state", 3, 6), g.columns("state", 9, 12)
+    predicted = previous
+    if rates:
+        turned = g.op("Add", _euler_rates(g, previous, seen_rates), _euler_rates(g, previous, now))
+        predicted = g.op("Add", previous, g.op("Mul", turned, g.const(0.5 / hz)))
+    gain = g.const(low_pass_gain(1.0 / hz, tau))
+    moved = g.op("Add", predicted, g.op("Mul", gain, g.wrap(g.op("Sub", measured, predicted))))
     filtered = g.wrap(g.op("Where", g.op("Greater", started, g.const(0.5)), moved, measured))
     seen = g.op("Concat", g.columns("state", 0, 3), filtered, g.columns("state", 6, 12), axis=1)
     ones = g.op("Add", g.op("Mul", started, g.const(0.0)), g.const(1.0))
-    return seen, g.op("Concat", filtered, ones, axis=1)
+    return seen, g.op("Concat", filtered, now, ones, axis=1)
+
+
+def _euler_rates(g: _Graph, euler: str, omega: str) -> str:
+    """``rotations.euler_rates``: (N, 3) roll, pitch, yaw rates for a world angular velocity."""
+    pitch, yaw = g.columns(euler, 1, 2), g.columns(euler, 2, 3)
+    cy, sy = g.op("Cos", yaw), g.op("Sin", yaw)
+    wx, wy, wz = (g.columns(omega, i, i + 1) for i in range(3))
+    roll_rate = g.op("Div", g.op("Add", g.op("Mul", cy, wx), g.op("Mul", sy, wy)), g.op("Cos", pitch))
+    pitch_rate = g.op("Sub", g.op("Mul", cy, wy), g.op("Mul", sy, wx))
+    yaw_rate = g.op("Add", wz, g.op("Mul", roll_rate, g.op("Sin", pitch)))
+    return g.op("Concat", roll_rate, pitch_rate, yaw_rate, axis=1)
 
 
 def _observe(g: _Graph, c: CorrectionConstants, base: int, hz: float) -> dict[str, str]:

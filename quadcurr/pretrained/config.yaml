@@ -58,6 +58,7 @@ task:
     action_history: 1
     disturbance_tau: null
     attitude_filter_tau: null
+    attitude_filter_rates: false
   reward:
     constant: 25.0
     target_weight: 20.0

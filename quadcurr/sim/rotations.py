@@ -41,6 +41,18 @@ def yaw_rotation(yaw: np.ndarray, vectors: np.ndarray) -> np.ndarray:
     return np.stack([c * x + s * y, -s * x + c * y, vectors[..., 2]], axis=-1)
 
 
+def euler_rates(euler: np.ndarray, omega: np.ndarray) -> np.ndarray:
+    """(..., 3) roll, pitch, yaw rates of a drone at attitude ``euler`` turning at the
+    world-frame angular velocity ``omega`` (inverting ω = φ̇·Rz·Ry·x̂ + θ̇·Rz·ŷ + ψ̇·ẑ;
+    singular at pitch ±π/2, which no flight here reaches)."""
+    e, w = np.asarray(euler, dtype=np.float64), np.asarray(omega, dtype=np.float64)
+    cy, sy = np.cos(e[..., 2]), np.sin(e[..., 2])
+    roll_rate = (cy * w[..., 0] + sy * w[..., 1]) / np.cos(e[..., 1])
+    pitch_rate = cy * w[..., 1] - sy * w[..., 0]
+    yaw_rate = w[..., 2] + roll_rate * np.sin(e[..., 1])
+    return np.stack([roll_rate, pitch_rate, yaw_rate], axis=-1)
+
+
 def wrap_angle(angle: np.ndarray) -> np.ndarray:
     """Angles wrapped to [-pi, pi)."""
     return (np.asarray(angle) + np.pi) % (2.0 * np.pi) - np.pi

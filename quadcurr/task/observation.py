@@ -31,11 +31,16 @@ same code in training and in the deployed controller, reset at every episode:
   units of g (heading frame for ``heading``). Unlike the integral it shows a weaker motor set,
   a heavier drone or a steady force within a few τ, whatever the position error.
 
-``attitude_filter_tau`` > 0 low-passes the measured roll, pitch and yaw before anything above
-sees them (first order, gain min(1, dt/τ) per step, started at the first measurement after a
-reset): the attitude's noise, turned into thrust tilt by the policy, keeps a drone jittering
-around its target, and the filter trades it for lag (measured in docs/robustness-2026-12-17.md:
-no gain over the spread between training seeds once trained in, so off in every curriculum).
+``attitude_filter_tau`` > 0 filters the measured roll, pitch and yaw before anything above
+sees them (gain min(1, dt/τ) per step towards the measurement, started at the first
+measurement after a reset): the attitude's noise, turned into thrust tilt by the policy, keeps
+a drone jittering around its target. Alone it is a first-order low-pass, which trades the
+noise for lag (docs/robustness-2026-12-17.md: slow motors cannot afford it). With
+``attitude_filter_rates`` the filter first turns its last estimate by the observed angular
+velocity over the step (the trapezoid of the last and the current rates, converted to Euler
+rates), then corrects it by the gain: a complementary filter, as an onboard estimator fuses
+its gyro. The gyro carries the fast motion, so the estimate does not lag the attitude; only
+the measurement's noise is averaged.
 """
 
 from __future__ import annotations
@@ -47,7 +52,7 @@ import numpy as np
 
 from quadcurr.configtools import check, check_positive_or_null
 from quadcurr.sim.base import EULER, OMEGA, POS, VEL
-from quadcurr.sim.rotations import euler_to_matrix, wrap_angle, yaw_rotation
+from quadcurr.sim.rotations import euler_rates, euler_to_matrix, wrap_angle, yaw_rotation
 from quadcurr.task.actions import ActionSettings, actions_to_rpm
 from quadcurr.task.observers import low_pass_gain
 
@@ -66,6 +71,7 @@ class ObservationSettings:
     action_history: int = 1  # how many of the last actions previous_action observes, the newest first
     disturbance_tau: float | None = None  # s; None: no disturbance estimate in the observation
     attitude_filter_tau: float | None = None  # s; None: the attitude as measured
+    attitude_filter_rates: bool = False  # the filter predicts with the observed angular velocity
 
     def __post_init__(self) -> None:
         check(self.position_scale > 0, "position_scale", f"must be positive, got {self.position_scale}")
@@ -74,6 +80,11 @@ class ObservationSettings:
         check_positive_or_null(self.integral_zone, "integral_zone")
         check_positive_or_null(self.disturbance_tau, "disturbance_tau")
         check_positive_or_null(self.attitude_filter_tau, "attitude_filter_tau")
+        check(
+            not self.attitude_filter_rates or self.attitude_filter_tau is not None,
+            "attitude_filter_rates",
+            "predicts for the attitude filter: set attitude_filter_tau too",
+        )
         check(self.action_history >= 1, "action_history", f"must be at least 1, got {self.action_history}")
         check(
             self.action_history == 1 or self.previous_action,
@@ -145,6 +156,7 @@ class PolicyMemory:
         self.expected_acceleration = np.full((n, 3), np.nan)  # NaN: no step taken since the reset
         self.body_z = np.zeros((n, 3))  # at the last observation, where the next action acts
         self.attitude = np.full((n, 3), np.nan)  # the filtered roll, pitch, yaw; NaN: none since the reset
+        self.attitude_rates = np.zeros((n, 3))  # the angular velocity the filter saw last (world)
 
     def reset(self, indices: np.ndarray | slice = slice(None)) -> None:
         self.integral[indices] = 0.0
@@ -185,13 +197,19 @@ class PolicyMemory:
         return self.actions[:, :4]
 
     def _filter_attitude(self, states: np.ndarray, indices: np.ndarray | slice) -> np.ndarray:
-        """``states`` with the attitude of drones ``indices`` low-passed (yaw across ±π)."""
-        assert self.settings.attitude_filter_tau is not None
+        """``states`` with the attitude of drones ``indices`` filtered (yaw across ±π)."""
+        s = self.settings
+        assert s.attitude_filter_tau is not None
         measured = states[:, EULER]
-        previous = self.attitude[indices]
-        gain = low_pass_gain(self.dt, self.settings.attitude_filter_tau)
-        fresh = np.isnan(previous[:, :1])
-        filtered = wrap_angle(np.where(fresh, measured, previous + gain * wrap_angle(measured - previous)))
+        predicted = self.attitude[indices]
+        fresh = np.isnan(predicted[:, :1])
+        if s.attitude_filter_rates:
+            rates = states[:, OMEGA]
+            before, now = euler_rates(predicted, self.attitude_rates[indices]), euler_rates(predicted, rates)
+            predicted = predicted + 0.5 * (before + now) * self.dt
+            self.attitude_rates[indices] = rates
+        gain = low_pass_gain(self.dt, s.attitude_filter_tau)
+        filtered = wrap_angle(np.where(fresh, measured, predicted + gain * wrap_angle(measured - predicted)))
         self.attitude[indices] = filtered
         states = states.copy()
         states[:, EULER] = filtered
