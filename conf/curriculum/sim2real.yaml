@@ -1,14 +1,15 @@
 # Towards a real Crazyflie (experimental; docs/robustness-2026-12-17.md): three_stage's stages
 # on the model; Ω3 once more with the onboard estimate's noise (its checks: the model and the
 # noise), because the memory stage mostly keeps the noise robustness it starts with; then Ω3
-# again with the observers correcting the RPMs (thrust, weight, unequal motors) and the last
-# four actions added to what the policy observes (its inputs widened with zero weights), on
-# motors from instant to 100 ms, 0–40 ms latency and the same noise, a share of the drones
-# flying the model itself so the policy keeps it. That stage's spec checks fly the model and
-# three corners and hand on the policy whose worst corner is best: slow motors are learnt
-# after ~1–2.5 M samples, and the noise check falls as they are. The observers stay on in the
-# deployed policy and its export. Not in training: the constant force and the target shift
-# against it.
+# again with the observers correcting the RPMs (thrust, weight, unequal motors), the last four
+# actions added to what the policy observes (its inputs widened with zero weights) and the
+# observed attitude through a complementary filter (the gyro carries it between measurements,
+# the measurement corrects it by a tenth a step), on motors from instant to 100 ms, 0–40 ms
+# latency and the same noise, a share of the drones flying the model itself so the policy
+# keeps it. That stage's spec checks fly the model and three corners and hand on the policy
+# whose worst corner is best: slow motors are learnt after ~1–2.5 M samples (without the filter
+# the noise check fell as they were). The observers and the filter stay on in the deployed
+# policy and its export. Not in training: the constant force and the target shift against it.
 defaults:
   - /stage@stages.warmup: warmup_hover
   - /stage@stages.omega1: omega1_hover
@@ -32,7 +33,11 @@ stages:
     task:
       action:
         observers: {lift_tau: 0.3, torque_tau: 0.3, motor_tau: 0.1}
-      observation: {previous_action: true, action_history: 4}  # with one action slow motors came 1.5 M samples later
+      observation:
+        previous_action: true
+        action_history: 4           # with one action slow motors came 1.5 M samples later
+        attitude_filter_tau: 0.3333333  # gain 0.1 a step: the estimate's attitude noise averaged
+        attitude_filter_rates: true # predicted with the rates (no lag): the noise corner held while slow motors are learnt
     dynamics:
       motor_tau_up_s: [0.0, 0.1]
       motor_tau_down_s: [0.0, 0.1]
