@@ -78,3 +78,5 @@ def test_compare_tabulates_seeds_of_each_curriculum(tmp_path: Path) -> None:
 
     nothing = cli("compare", f"mlflow.tracking_uri={uri}", "sweep=no-such-sweep", f"hydra.run.dir={tmp_path}/none")
     assert nothing.returncode == 1 and "nothing to compare" in nothing.stderr
+    bad = cli("compare", f"mlflow.tracking_uri={uri}", "filter=\"tags.seed IN ('0', '1')\"", f"hydra.run.dir={tmp_path}/bad")
+    assert bad.returncode != 0 and "compare.filter" in bad.stderr and "Traceback" not in bad.stderr

@@ -11,6 +11,9 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import pandas as pd
+from mlflow.exceptions import MlflowException
+
+from quadcurr.errors import ConfigError
 
 
 @dataclass(frozen=True)
@@ -51,7 +54,13 @@ def collect(client, f: RunFilter) -> Collected:  # type: ignore[no-untyped-def]
     empty = Collected(pd.DataFrame(), pd.DataFrame(), pd.DataFrame())
     if experiment is None:
         return empty
-    found = client.search_runs([experiment.experiment_id], _search_filter(f), max_results=5000)
+    try:
+        found = client.search_runs([experiment.experiment_id], _search_filter(f), max_results=5000)
+    except MlflowException as exc:
+        if not f.filter:
+            raise
+        reason = str(exc).splitlines()[0]
+        raise ConfigError("compare.filter", f"MLflow cannot search with {f.filter!r}: {reason}") from None
     parents = [
         r
         for r in found
