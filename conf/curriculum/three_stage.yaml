@@ -12,3 +12,8 @@ warmup: true
 stages:
   warmup:
     enabled: ${curriculum.warmup}
+  omega2:
+    # Ω2 trained on rarely beats the Ω1 policy it starts from on its own check, and keep-best
+    # then hands that policy on: at its 5 M cap, 4 M samples for nothing on most seeds
+    # (docs/speed-2026-12-17.md). `curriculum.stages.omega2.stop.max_timesteps=5000000`: as before.
+    stop: {max_timesteps: 1_000_000}
