@@ -183,7 +183,7 @@ curriculum:
         - 180.0
       task: {}
       stop:
-        max_timesteps: 5000000
+        max_timesteps: 1000000
     omega3:
       domain:
         position:
