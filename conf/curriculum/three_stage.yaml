@@ -13,7 +13,8 @@ stages:
   warmup:
     enabled: ${curriculum.warmup}
   omega2:
-    # Ω2 trained on rarely beats the Ω1 policy it starts from on its own check, and keep-best
-    # then hands that policy on: at its 5 M cap, 4 M samples for nothing on most seeds
-    # (docs/speed-2026-12-17.md). `curriculum.stages.omega2.stop.max_timesteps=5000000`: as before.
+    # Ω2 rarely meets its own check: with the stage's 5 M cap, seed 0 spent all 5 M below the
+    # Ω1 policy it started from, which keep-best then handed on; within 1 M, three seeds of
+    # five improved on their start (docs/speed-2026-12-17.md). 5 M as before:
+    # `curriculum.stages.omega2.stop.max_timesteps=5000000`.
     stop: {max_timesteps: 1_000_000}
