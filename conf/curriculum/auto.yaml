@@ -18,6 +18,7 @@ stages:
       trials: 256
       phases: [[position, attitude, yaw, velocity]]  # what grows, group after group; the rest start full
       target_share: 0.0   # training starts from the full target domain at any d (checks: the current domain)
+      growing_out_of_bounds: null  # truncate/terminate while d < 1 (null: as `task` says at every d)
     task:
       out_of_bounds: truncate  # measured: with terminate 78 / 83 % of the check, with truncate 97 / 92 % (docs/auto-curriculum-2026-12-15.md)
     stop:

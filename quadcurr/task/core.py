@@ -7,7 +7,9 @@ It never resets by itself: the wrappers decide when (``VecEnv`` auto-resets).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
@@ -78,6 +80,11 @@ class StabilizationTask:
         curriculum changes them during training); episodes under way go on as they are."""
         self.domain = domain
         self.dynamics = None if dynamics is None or dynamics.is_nominal else dynamics
+
+    def set_out_of_bounds(self, mode: Literal["truncate", "terminate"]) -> None:
+        """How leaving the exploration region ends the next steps' episodes (an automatic
+        curriculum's growing phase may end them otherwise than its target task)."""
+        self.settings = dataclasses.replace(self.settings, out_of_bounds=mode)
 
     @property
     def obs_dim(self) -> int:

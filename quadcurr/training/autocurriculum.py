@@ -10,17 +10,20 @@ starts from the *current* domain and is scored by the spec: at or above ``raise_
 meeting it, d rises by ``step``; below ``lower_at`` (a collapse) it falls back by ``step``.
 At d = 1 the stage's own spec check (the budget's 1024 flights) takes over, as for any stage:
 it stops the stage when met, and a collapse there lowers d again. Nothing else is hand-set:
-no intermediate domains, no per-stage caps.
+no intermediate domains, no per-stage caps. ``growing_out_of_bounds`` can end episodes that
+leave the exploration region differently while d < 1 than the target's task does at d = 1.
 """
 
 from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import Literal
 
 from quadcurr.configtools import check
 from quadcurr.task.domains import DOMAIN_PARTS, DomainMixture, InitDomain
 from quadcurr.task.dynamics import DynamicsRanges
+from quadcurr.task.settings import TaskSettings
 
 
 @dataclass(frozen=True)
@@ -37,6 +40,9 @@ class AutoCurriculum:
     # the share of training starts drawn from the full target domain whatever d is (far starts
     # seen early); the checks still fly the current domain alone
     target_share: float = 0.0
+    # how leaving the exploration region ends an episode while d < 1 (None: as the stage's
+    # task says, at every d); at d = 1 the stage's task decides
+    growing_out_of_bounds: Literal["truncate", "terminate"] | None = None
 
     def __post_init__(self) -> None:
         check(0 <= self.start <= 1, "start", f"must lie in [0, 1], got {self.start}")
@@ -46,6 +52,11 @@ class AutoCurriculum:
         check(self.every > 0, "every", f"must be positive, got {self.every}")
         check(self.trials > 0, "trials", f"must be positive, got {self.trials}")
         check(0 <= self.target_share < 1, "target_share", f"must lie in [0, 1), got {self.target_share}")
+        check(
+            self.growing_out_of_bounds in (None, "truncate", "terminate"),
+            "growing_out_of_bounds",
+            f"must be truncate, terminate or null, got {self.growing_out_of_bounds!r}",
+        )
         named = [part for phase in self.phases for part in phase]
         check(
             len(self.phases) > 0 and all(self.phases) and set(named) <= set(DOMAIN_PARTS) and len(set(named)) == len(named),
@@ -79,3 +90,10 @@ def training_starts(auto: AutoCurriculum, target: InitDomain, current: InitDomai
     if auto.target_share == 0 or current == target:
         return current
     return DomainMixture(current, target, auto.target_share)
+
+
+def task_at(auto: AutoCurriculum, task: TaskSettings, difficulty: float) -> TaskSettings:
+    """The target's ``task`` as training runs it at ``difficulty``."""
+    if difficulty >= 1 or auto.growing_out_of_bounds is None:
+        return task
+    return dataclasses.replace(task, out_of_bounds=auto.growing_out_of_bounds)

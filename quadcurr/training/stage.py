@@ -28,7 +28,8 @@ from quadcurr.runfiles import BEST, CHECKPOINT, FINAL, POLICY_FILE
 from quadcurr.sim import make_simulator
 from quadcurr.task.domains import DomainMixture, InitDomain
 from quadcurr.task.dynamics import DynamicsRanges
-from quadcurr.training.autocurriculum import start_distribution, training_starts
+from quadcurr.task.settings import TaskSettings
+from quadcurr.training.autocurriculum import start_distribution, task_at, training_starts
 from quadcurr.training.curriculum import Stage, TrainPlan
 from quadcurr.training.monitor import RolloutMonitor
 from quadcurr.training.ppo import load_ppo, new_ppo, save_checkpoint
@@ -156,7 +157,7 @@ class StageRun:
         # A distinct, reproducible stream per stage and attempt.
         seed = self.plan.run.seed * 1000 + self.index + 100 * (record.attempt - 1)
         domain, dynamics = self._training_starts()
-        env = QuadVecEnv(stage.ppo.n_envs, self.plan.vehicle, self.plan.sim, stage.task, domain, seed, dynamics)
+        env = QuadVecEnv(stage.ppo.n_envs, self.plan.vehicle, self.plan.sim, self._training_task(), domain, seed, dynamics)
         self.env = env
         if (self.stage_dir / CHECKPOINT).exists():  # resuming this attempt
             self.model = load_ppo(self.stage_dir / CHECKPOINT, env, stage.ppo, seed, stage.task.observation)
@@ -256,6 +257,12 @@ class StageRun:
             return domain, dynamics
         return training_starts(self.stage.auto, self.stage.domain, domain), dynamics
 
+    def _training_task(self) -> TaskSettings:
+        """The stage's task as training runs it at the current difficulty."""
+        if self.stage.auto is None:
+            return self.stage.task
+        return task_at(self.stage.auto, self.stage.task, self._difficulty)
+
     def _difficulty_check(self) -> dict[str, float]:
         """Fly the current policy from the current (scaled) domain; move the difficulty."""
         auto = self.stage.auto
@@ -277,6 +284,7 @@ class StageRun:
             record.difficulty = after
             record.difficulty_history.append((record.timesteps, after, success))
             self.env.task.set_start_distribution(*self._training_starts())
+            self.env.task.set_out_of_bounds(self._training_task().out_of_bounds)
             record.last_checkpoint_at = record.timesteps
             self._save(CHECKPOINT)
             print(
