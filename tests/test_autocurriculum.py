@@ -13,7 +13,7 @@ from omegaconf import open_dict
 from quadcurr.errors import ConfigError
 from quadcurr.task.domains import DomainMixture, InitDomain, PositionRegion
 from quadcurr.training import stage as stage_module
-from quadcurr.training.autocurriculum import AutoCurriculum, training_starts
+from quadcurr.training.autocurriculum import AutoCurriculum, task_at, training_starts
 from quadcurr.training.curriculum import load_plan
 from quadcurr.training.runner import train
 
@@ -227,3 +227,36 @@ def test_a_target_share_mixes_far_starts_into_training_but_not_into_the_checks(c
     assert target.position.contains(states[~at_rest, :3]).all()
     assert training_starts(AutoCurriculum(target_share=0.25), target, target) == target  # at d = 1 the target alone
     assert training_starts(AutoCurriculum(), target, target.scaled(0.5)) == target.scaled(0.5)
+
+
+def test_growing_out_of_bounds_ends_episodes_its_way_below_full_difficulty_and_the_targets_way_at_it(
+    composer, tmp_path: Path, monkeypatch
+) -> None:
+    seen: list = []  # (difficulty, how the training env ends an episode that leaves the region)
+
+    def difficulty_check(self) -> dict[str, float]:
+        seen.append((self.record.difficulty, self.env.task.settings.out_of_bounds))
+        return self._move_difficulty(0.95)
+
+    def collapsed_spec_check(self) -> dict[str, float]:
+        seen.append((self.record.difficulty, self.env.task.settings.out_of_bounds))
+        return {"eval/success_rate": 0.3, "eval/pos_error_m_median": 1.0}
+
+    monkeypatch.setattr(stage_module.StageRun, "_difficulty_check", difficulty_check)
+    monkeypatch.setattr(stage_module.StageRun, "_spec_check", collapsed_spec_check)
+    cfg = auto_cfg(
+        composer,
+        tmp_path,
+        "curriculum.stages.auto.task.out_of_bounds=terminate",
+        "curriculum.stages.auto.autocurriculum.growing_out_of_bounds=truncate",
+        "curriculum.stages.auto.autocurriculum.step=0.5",
+        "budget.stop.spec={every: 2048, trials: 8, seconds: 2.0, success_rate: 0.98, keep_best: false}",
+        "budget.stop.max_timesteps=10240",
+    )
+    train(cfg, tmp_path / "run")
+    # up to 1 over two checks, a collapse at 1 back to 0.5, up again, down again
+    assert [d for d, _ in seen[:5]] == [0.0, 0.5, 1.0, 0.5, 1.0]
+    assert seen[0] == (0.0, "truncate")  # the env is built with the growing rule
+    assert all(mode == ("terminate" if d == 1 else "truncate") for d, mode in seen)
+    task = load_plan(cfg).stages[0].task
+    assert task_at(AutoCurriculum(), task, 0.5) is task  # without the rule: the target's task at every d
