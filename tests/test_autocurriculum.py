@@ -201,13 +201,16 @@ def test_a_target_share_mixes_far_starts_into_training_but_not_into_the_checks(c
     checked_on: list = []
     original = stage_module.StageRun._difficulty_check
 
+    logged: list = []
+
     def check(self) -> dict[str, float]:
         trained_from.append((self.record.difficulty, self.env.task.domain))
-        return original(self)
+        logged.append(original(self))
+        return logged[-1]
 
     def scored(plan, stage, policy, at=None) -> dict[str, float]:
         checked_on.append(at[0])
-        return {"eval/success_rate": 0.95}
+        return {"eval/success_rate": 0.95, "eval/pos_error_m_median": 0.01, "eval/yaw_error_deg_median": 0.5}
 
     monkeypatch.setattr(stage_module.StageRun, "_difficulty_check", check)
     monkeypatch.setattr(stage_module, "spec_success_rate", scored)
@@ -217,6 +220,8 @@ def test_a_target_share_mixes_far_starts_into_training_but_not_into_the_checks(c
     train(cfg, tmp_path / "run")
     target = load_plan(cfg).stages[0].domain
     assert [d for d, _ in trained_from] == [0.0, 0.1, 0.2]
+    assert logged[0]["difficulty/check_pos_error_m_median"] == 0.01  # what a check missed by is logged beside it
+    assert logged[0]["difficulty/check_yaw_error_deg_median"] == 0.5
     for (difficulty, domain), flown in zip(trained_from, checked_on, strict=True):
         assert domain == DomainMixture(target.scaled(difficulty), target, 0.25)
         assert flown == target.scaled(difficulty)

@@ -270,7 +270,11 @@ class StageRun:
         domain, dynamics = self._start_distribution()
         policy = policy_from_state_dict(self.model.policy.state_dict(), self.plan.policy_header(self.stage))
         result = spec_success_rate(self.plan, self.stage, policy, (domain, dynamics, auto.trials))
-        return self._move_difficulty(result["eval/success_rate"])
+        errors = {  # what a failed check missed by: all flights off by a bias, or a few far ones
+            "difficulty/check_pos_error_m_median": result["eval/pos_error_m_median"],
+            "difficulty/check_yaw_error_deg_median": result["eval/yaw_error_deg_median"],
+        }
+        return self._move_difficulty(result["eval/success_rate"]) | errors
 
     def _move_difficulty(self, success: float) -> dict[str, float]:
         """Apply the rule to a check's ``success``; a change applies to the next episodes, is
