@@ -18,8 +18,10 @@ stages:
       trials: 256
       phases: [[position, attitude, yaw, velocity]]  # what grows, group after group; the rest start full
       target_share: 0.0   # training starts from the full target domain at any d (checks: the current domain)
-      growing_out_of_bounds: null  # truncate/terminate while d < 1 (null: as `task` says at every d)
+      # while d < 1 leaving the exploration region truncates (as in the warm-up and Ω1); at d = 1
+      # it terminates, as Ω3's task does (docs/auto-curriculum-2026-12-17.md)
+      growing_out_of_bounds: truncate
     task:
-      out_of_bounds: truncate  # measured: with terminate 78 / 83 % of the check, with truncate 97 / 92 % (docs/auto-curriculum-2026-12-15.md)
+      out_of_bounds: terminate  # at d = 1 (Ω3's)
     stop:
       max_timesteps: 30_000_000  # the whole curriculum's cap
