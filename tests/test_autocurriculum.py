@@ -43,7 +43,7 @@ def scripted_checks(monkeypatch, success_at: dict[int, float], seen: list) -> No
 
     def check(self) -> dict[str, float]:
         number = self.record.timesteps // EVERY
-        seen.append((number, self.record.difficulty, self.env.task.domain))
+        seen.append((number, self.record.difficulty, self.env.task.domain, self.env.task.settings.out_of_bounds))
         return self._move_difficulty(success_at.get(number, 0.95))
 
     monkeypatch.setattr(stage_module.StageRun, "_difficulty_check", check)
@@ -73,7 +73,7 @@ def test_the_difficulty_rises_on_success_falls_on_a_collapse_and_moves_the_start
         (20480, 0.7, 0.95),
     ]
     target = load_plan(auto_cfg(composer, tmp_path)).stages[0].domain
-    for _, difficulty, domain in seen:  # episodes start from the target domain scaled by the difficulty
+    for _, difficulty, domain, _ in seen:  # episodes start from the target domain scaled by the difficulty
         assert domain == target.scaled(difficulty)
     assert seen[0][2].position.shape == "point" and seen[0][2].linear_velocity == (0.0, 0.0)
 
@@ -116,6 +116,7 @@ def test_a_kill_midway_through_the_schedule_resumes_onto_the_same_schedule(compo
     assert resumed == uninterrupted
     target = load_plan(cfg).stages[0].domain
     assert seen[0][:2] == (8, 0.4) and seen[0][2] == target.scaled(0.4)  # the resumed episodes start where it stood
+    assert seen[0][3] == "truncate"  # and end as the growing rule says below d = 1
 
 
 @pytest.mark.parametrize(
