@@ -258,10 +258,13 @@ class StageRun:
         return training_starts(self.stage.auto, self.stage.domain, domain), dynamics
 
     def _training_task(self) -> TaskSettings:
-        """The stage's task as training runs it at the current difficulty."""
-        if self.stage.auto is None:
+        """The stage's task as training runs it at the current difficulty (before the first
+        episode: the rule's start)."""
+        auto = self.stage.auto
+        if auto is None:
             return self.stage.task
-        return task_at(self.stage.auto, self.stage.task, self._difficulty)
+        difficulty = auto.start if self.record.difficulty is None else self.record.difficulty
+        return task_at(auto, self.stage.task, difficulty)
 
     def _difficulty_check(self) -> dict[str, float]:
         """Fly the current policy from the current (scaled) domain; move the difficulty."""
