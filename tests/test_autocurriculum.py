@@ -131,6 +131,10 @@ def test_a_kill_midway_through_the_schedule_resumes_onto_the_same_schedule(compo
         ("curriculum.stages.auto.autocurriculum.phases=[[]]", "curriculum.stages.auto.autocurriculum.phases"),
         ("curriculum.stages.auto.autocurriculum.phases=[[yaw],[yaw]]", "curriculum.stages.auto.autocurriculum.phases"),
         ("curriculum.stages.auto.autocurriculum.target_share=1", "curriculum.stages.auto.autocurriculum.target_share"),
+        (
+            "curriculum.stages.auto.autocurriculum.growing_out_of_bounds=wrap",
+            "curriculum.stages.auto.autocurriculum.growing_out_of_bounds",
+        ),
     ],
 )
 def test_bad_autocurriculum_settings_fail_by_name(composer, tmp_path: Path, override: str, key: str) -> None:

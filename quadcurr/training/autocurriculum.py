@@ -52,11 +52,6 @@ class AutoCurriculum:
         check(self.every > 0, "every", f"must be positive, got {self.every}")
         check(self.trials > 0, "trials", f"must be positive, got {self.trials}")
         check(0 <= self.target_share < 1, "target_share", f"must lie in [0, 1), got {self.target_share}")
-        check(
-            self.growing_out_of_bounds in (None, "truncate", "terminate"),
-            "growing_out_of_bounds",
-            f"must be truncate, terminate or null, got {self.growing_out_of_bounds!r}",
-        )
         named = [part for phase in self.phases for part in phase]
         check(
             len(self.phases) > 0 and all(self.phases) and set(named) <= set(DOMAIN_PARTS) and len(set(named)) == len(named),
