@@ -18,4 +18,5 @@ critic: [64, 64]
 activation: tanh
 log_std_init: 0.0
 bounded_mean: false     # SB3's stock MlpPolicy, as the paper used
+pin_hover: false        # ours: true makes the actor command exactly hover at rest at the target
 torch_threads: 1

@@ -23,6 +23,7 @@ from quadcurr.errors import PolicyLoadError
 METADATA = "quadcurr.json"
 FORMAT_VERSION = 1
 POLICY_TENSORS, OPTIMIZER_TENSORS = "policy.pth", "policy.optimizer.pth"
+PINNED_OBSERVATION = "pinned_observation"  # in POLICY_TENSORS of a hover-pinned actor: where it hovers
 
 
 @dataclass(frozen=True)

@@ -97,12 +97,22 @@ class LearnedPolicy:
         if self._correction is not None:
             self._correction.reset(n)
 
-    def actions(self, obs: np.ndarray) -> np.ndarray:
-        """Deterministic actions in [−1, 1] for (N, obs_dim) observations."""
+    def pinned_at(self, at_rest: np.ndarray) -> LearnedPolicy:
+        """This actor trained hover-pinned at the observation ``at_rest`` (``ppo.pin_hover``):
+        the same layers with the last bias less the pre-squash output there, so that it
+        commands exactly hover at rest at the target, as it did in training."""
+        offset = self._last_layer(np.asarray(at_rest, dtype=np.float64)[None, :])[0]
+        return LearnedPolicy(self.weights, [*self.biases[:-1], self.biases[-1] - offset], self.header)
+
+    def _last_layer(self, obs: np.ndarray) -> np.ndarray:
         h = np.asarray(obs, dtype=np.float64)
         for w, b in zip(self.weights[:-1], self.biases[:-1]):
             h = self._activation(h @ w.T + b)
-        out = h @ self.weights[-1].T + self.biases[-1]
+        return h @ self.weights[-1].T + self.biases[-1]
+
+    def actions(self, obs: np.ndarray) -> np.ndarray:
+        """Deterministic actions in [−1, 1] for (N, obs_dim) observations."""
+        out = self._last_layer(obs)
         if self.header.bounded_mean:
             out = np.tanh(out)
         return np.clip(out, -1.0, 1.0)
@@ -144,6 +154,16 @@ class LearnedPolicy:
         if header.pop("format", None) != FORMAT_VERSION:
             raise PolicyLoadError(f"{path} has an unknown policy format")
         return cls(weights, biases, header_from(header, str(path)))
+
+
+def at_rest_observation(header: PolicyHeader) -> np.ndarray:
+    """What a policy with ``header`` observes at rest at its training target, its memory fresh:
+    where a hover-pinned actor commands hover."""
+    x, y, z, yaw = header.default_target
+    state = np.array([[x, y, z, 0.0, 0.0, yaw, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]])
+    lift = None if header.gravity is None else LiftModel(header.gravity, header.hover_rpm, header.max_rpm, header.action)
+    memory = PolicyMemory(header.observation, 1, header.control_dt or 0.0, lift)
+    return memory.observe(state, np.array([header.default_target]))[0].astype(np.float64)
 
 
 def header_from(values: dict[str, Any], source: str) -> PolicyHeader:

@@ -14,7 +14,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from quadcurr.controllers.checkpoint import POLICY_TENSORS, read_metadata, read_tensors
+from quadcurr.controllers.checkpoint import PINNED_OBSERVATION, POLICY_TENSORS, read_metadata, read_tensors
 from quadcurr.controllers.learned import LearnedPolicy, PolicyHeader, actor_layers, header_from
 from quadcurr.errors import PolicyLoadError
 from quadcurr.runfiles import FINAL, POLICY_FILE, PROGRESS_FILE, SUMMARY_FILE
@@ -40,8 +40,17 @@ def header_for(task: TaskSettings, vehicle: Vehicle, activation: str, bounded_me
 
 
 def policy_from_state_dict(state_dict: dict[str, Any], header: PolicyHeader) -> LearnedPolicy:
+    """The deterministic actor of an SB3 policy's state dict; a hover-pinned one (its
+    ``pinned_observation``) with the pin folded into the last bias."""
     weights, biases = actor_layers(state_dict)
-    return LearnedPolicy(weights, biases, header)
+    policy = LearnedPolicy(weights, biases, header)
+    pinned = state_dict.get(PINNED_OBSERVATION)
+    if pinned is None:
+        return policy
+    pinned = pinned.detach().cpu().numpy().reshape(-1)
+    if pinned.shape != (header.observation.dim,):
+        raise PolicyLoadError(f"its pinned observation has {pinned.size} values, the policy observes {header.observation.dim}")
+    return policy.pinned_at(pinned)
 
 
 def load_policy(path: str | Path | None = None) -> LearnedPolicy:

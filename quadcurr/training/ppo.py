@@ -21,6 +21,7 @@ from quadcurr.controllers.checkpoint import (
     FORMAT_VERSION,
     METADATA,
     OPTIMIZER_TENSORS,
+    PINNED_OBSERVATION,
     POLICY_TENSORS,
     read_metadata,
     read_tensors,
@@ -56,19 +57,27 @@ def _hyperparameters(s: PPOSettings) -> dict[str, Any]:
     }
 
 
-def new_ppo(env: VecEnv, s: PPOSettings, seed: int) -> PPO:
-    """A PPO learner from scratch: separate actor and critic MLPs (paper Table I)."""
-    policy_kwargs = {
+def new_ppo(env: VecEnv, s: PPOSettings, seed: int, at_rest: np.ndarray | None = None) -> PPO:
+    """A PPO learner from scratch: separate actor and critic MLPs (paper Table I). With
+    ``s.pin_hover`` its actor commands hover at ``at_rest``, the observation at rest at the
+    target (:func:`quadcurr.controllers.learned.at_rest_observation`)."""
+    policy_kwargs: dict[str, Any] = {
         "net_arch": {"pi": list(s.actor), "vf": list(s.critic)},
         "activation_fn": ACTIVATIONS[s.activation],
         "log_std_init": s.log_std_init,
     }
+    if s.pin_hover:
+        if at_rest is None:
+            raise ValueError("a hover-pinned actor needs the observation at rest at the target")
+        policy_kwargs["pinned_observation"] = [float(v) for v in at_rest]
     policy = BoundedMeanPolicy if s.bounded_mean else "MlpPolicy"
     model = PPO(policy, env, policy_kwargs=policy_kwargs, seed=seed, device="cpu", verbose=0, **_hyperparameters(s))
     return _bootstrap_in_env(model)
 
 
-def load_ppo(path: Path, env: VecEnv, s: PPOSettings, seed: int, observation: ObservationSettings) -> PPO:
+def load_ppo(
+    path: Path, env: VecEnv, s: PPOSettings, seed: int, observation: ObservationSettings, at_rest: np.ndarray | None = None
+) -> PPO:
     """The learner saved at ``path`` — weights, optimizer state, step count — rebuilt from
     this stage's settings ``s`` on a new env; nothing stored in the file is executed. A
     checkpoint whose networks are not the ones ``s`` builds is refused, naming each setting
@@ -82,12 +91,14 @@ def load_ppo(path: Path, env: VecEnv, s: PPOSettings, seed: int, observation: Ob
         columns = observed_columns(path, metadata.policy_header, observation)
     except PolicyLoadError as exc:
         raise CheckpointMismatch(str(exc)) from None
-    model = new_ppo(env, s, seed)
+    model = new_ppo(env, s, seed, at_rest)
     try:
         policy_state, optimizer_state = read_tensors(path, POLICY_TENSORS), read_tensors(path, OPTIMIZER_TENSORS)
         if columns is not None:
             names = [name for name, _ in model.policy.named_parameters()]
             widen(policy_state, optimizer_state, names, columns, observation.dim)
+        if PINNED_OBSERVATION in policy_state:  # o* as this stage observes it (a widened one too)
+            policy_state[PINNED_OBSERVATION] = model.policy.pinned_observation.clone()
         model.policy.load_state_dict(policy_state)
         model.policy.optimizer.load_state_dict(optimizer_state)
     except (RuntimeError, ValueError, KeyError) as exc:

@@ -9,6 +9,9 @@ from typing import Literal
 from quadcurr.configtools import check, check_positive_or_null
 from quadcurr.tracking import TrackingSettings
 
+# network settings added after the checkpoint format, with what a checkpoint without them did
+NETWORK_SETTINGS_ADDED_LATER = {"pin_hover": False}
+
 
 @dataclass(frozen=True)
 class PPOSettings:
@@ -35,6 +38,9 @@ class PPOSettings:
     # tanh on the Gaussian mean: SB3's unbounded mean drifts past the [-1, 1] clip and freezes
     # learning (training/policy.py); false gives SB3's stock MlpPolicy.
     bounded_mean: bool = True
+    # The actor's mean at rest at the target (memory fresh) is exactly hover: its pre-tanh output
+    # there is subtracted everywhere (training/policy.py), so training cannot drift the hover point.
+    pin_hover: bool = False
     torch_threads: int = 1
 
     def __post_init__(self) -> None:
@@ -44,6 +50,7 @@ class PPOSettings:
         check(self.learning_rate > 0, "learning_rate", f"must be positive, got {self.learning_rate}")
         check(0 < self.gamma <= 1, "gamma", f"must lie in (0, 1], got {self.gamma}")
         check(0 <= self.gae_lambda <= 1, "gae_lambda", f"must lie in [0, 1], got {self.gae_lambda}")
+        check(self.bounded_mean or not self.pin_hover, "pin_hover", "needs bounded_mean: true (the pinned actor squashes its mean)")
         check(
             self.batch_size <= self.n_envs * self.n_steps,
             "batch_size",
@@ -62,15 +69,19 @@ class PPOSettings:
             "critic": list(self.critic),
             "activation": self.activation,
             "bounded_mean": self.bounded_mean,
+            "pin_hover": self.pin_hover,
         }
 
     def network_differences(self, saved: Mapping[str, object]) -> list[str]:
-        """``key: saved …, config …`` for each network setting where ``saved`` differs."""
+        """``key: saved …, config …`` for each network setting where ``saved`` differs (a
+        checkpoint from before a setting existed has that setting's old behaviour)."""
+        saved = dict(NETWORK_SETTINGS_ADDED_LATER) | dict(saved)
         return [
             f"{key}: checkpoint {saved.get(key)!r}, config {value!r}"
             for key, value in self.network.items()
             if saved.get(key) != value
         ]
+
 
 
 @dataclass(frozen=True)
