@@ -50,7 +50,9 @@ class PPOSettings:
         check(self.learning_rate > 0, "learning_rate", f"must be positive, got {self.learning_rate}")
         check(0 < self.gamma <= 1, "gamma", f"must lie in (0, 1], got {self.gamma}")
         check(0 <= self.gae_lambda <= 1, "gae_lambda", f"must lie in [0, 1], got {self.gae_lambda}")
-        check(self.bounded_mean or not self.pin_hover, "pin_hover", "needs bounded_mean: true (the pinned actor squashes its mean)")
+        check(
+            self.bounded_mean or not self.pin_hover, "pin_hover", "needs bounded_mean: true (the pinned actor squashes its mean)"
+        )
         check(
             self.batch_size <= self.n_envs * self.n_steps,
             "batch_size",
@@ -81,7 +83,6 @@ class PPOSettings:
             for key, value in self.network.items()
             if saved.get(key) != value
         ]
-
 
 
 @dataclass(frozen=True)
