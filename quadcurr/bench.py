@@ -11,8 +11,6 @@ from pathlib import Path
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
-from quadcurr.controllers.learned import at_rest_observation
-from quadcurr.controllers.loading import header_for
 from quadcurr.envs.gym_env import QuadStabilizationEnv
 from quadcurr.envs.vec_env import QuadVecEnv
 from quadcurr.sim import SimSettings
@@ -97,8 +95,7 @@ def ppo_rate(
 
     torch.set_num_threads(ppo.torch_threads)
     env = QuadVecEnv(ppo.n_envs, vehicle, replace(sim, backend="vector"), task, domain, seed)
-    header = header_for(task, vehicle, ppo.activation, ppo.bounded_mean, sim.dt)
-    model = new_ppo(env, ppo, seed, at_rest_observation(header) if ppo.pin_hover else None)
+    model = new_ppo(env, ppo, seed)
     model.learn(total_timesteps=ppo.rollout_size)
     timer = _CollectionTimer()
     start = time.perf_counter()

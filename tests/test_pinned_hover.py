@@ -14,7 +14,6 @@ from omegaconf import DictConfig
 
 from quadcurr import load_policy
 from quadcurr.controllers.checkpoint import METADATA
-from quadcurr.controllers.learned import at_rest_observation
 from quadcurr.controllers.loading import policy_from_state_dict
 from quadcurr.envs.vec_env import QuadVecEnv
 from quadcurr.errors import ConfigError
@@ -40,8 +39,7 @@ def smoke(composer, *overrides: str) -> DictConfig:
 def learner(plan: TrainPlan, seed: int = 0):  # type: ignore[no-untyped-def]
     stage = plan.stages[0]
     env = QuadVecEnv(stage.ppo.n_envs, plan.vehicle, plan.sim, stage.task, stage.domain, seed)
-    at_rest = at_rest_observation(plan.policy_header(stage))
-    return new_ppo(env, stage.ppo, seed, at_rest if stage.ppo.pin_hover else None), at_rest
+    return new_ppo(env, stage.ppo, seed), env.task.at_rest_observation()
 
 
 def mean_action(model, obs: np.ndarray) -> np.ndarray:  # type: ignore[no-untyped-def]
@@ -56,8 +54,7 @@ def pinned_run(composer, tmp_path: Path) -> Path:
 
 
 def test_the_observation_at_rest_is_the_target_seen_from_the_target(composer) -> None:
-    plan = load_plan(smoke(composer))
-    at_rest = at_rest_observation(plan.policy_header(plan.stages[0]))
+    _, at_rest = learner(load_plan(smoke(composer)))
     np.testing.assert_array_equal(at_rest, [0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0])  # heading: cos(yaw error) = 1
 
 
@@ -68,7 +65,7 @@ def test_a_pinned_actor_commands_hover_at_rest_before_and_after_training(compose
     assert np.all(mean_action(model, at_rest[None]) == 0.0)
     elsewhere = np.random.default_rng(0).normal(size=(8, len(at_rest))).astype(np.float32)
     assert np.all(np.abs(mean_action(model, elsewhere)) > 0)  # only there: the actor is not a constant
-    unpinned, _ = learner(load_plan(smoke(composer)))
+    unpinned, _ = learner(load_plan(smoke(composer, "ppo.pin_hover=false")))
     assert np.all(mean_action(unpinned, at_rest[None]) != 0.0)  # what the pin removes
 
 
@@ -93,7 +90,7 @@ def test_a_pinned_run_ships_a_policy_that_hovers_at_its_target(pinned_run: Path)
 def test_pinned_and_unpinned_checkpoints_do_not_mix(pinned_run: Path, composer, tmp_path: Path) -> None:
     pinned = pinned_run / "1_omega3" / "final.zip"
     with pytest.raises(ConfigError) as info:
-        load_plan(smoke(composer, f"init_from={pinned}"))
+        load_plan(smoke(composer, f"init_from={pinned}", "ppo.pin_hover=false"))
     assert info.value.key == "init_from" and "pin_hover: checkpoint True, config False" in str(info.value)
     # a checkpoint from before the setting existed is an unpinned one
     with zipfile.ZipFile(pinned) as archive:
@@ -109,7 +106,7 @@ def test_pinned_and_unpinned_checkpoints_do_not_mix(pinned_run: Path, composer, 
     stage = plan.stages[0]
     env = QuadVecEnv(stage.ppo.n_envs, plan.vehicle, plan.sim, stage.task, stage.domain, 0)
     with pytest.raises(CheckpointMismatch, match="pin_hover: checkpoint False, config True"):
-        load_ppo(old, env, stage.ppo, 0, stage.task.observation, at_rest_observation(plan.policy_header(stage)))
+        load_ppo(old, env, stage.ppo, 0, stage.task.observation)
 
 
 def test_a_pinned_policy_given_memory_still_hovers_at_rest(pinned_run: Path, composer) -> None:
@@ -118,9 +115,9 @@ def test_a_pinned_policy_given_memory_still_hovers_at_rest(pinned_run: Path, com
     plan = load_plan(smoke(composer, "ppo.pin_hover=true", "task.observation.previous_action=true"))
     stage = plan.stages[0]
     env = QuadVecEnv(stage.ppo.n_envs, plan.vehicle, plan.sim, stage.task, stage.domain, 0)
-    at_rest = at_rest_observation(plan.policy_header(stage))
+    at_rest = env.task.at_rest_observation()
     assert len(at_rest) == 17 and not at_rest[13:].any()
-    widened = load_ppo(pinned_run / "1_omega3" / "final.zip", env, stage.ppo, 0, stage.task.observation, at_rest)
+    widened = load_ppo(pinned_run / "1_omega3" / "final.zip", env, stage.ppo, 0, stage.task.observation)
     assert np.all(mean_action(widened, at_rest[None]) == 0.0)
     narrow = load_policy(pinned_run)
     obs = np.random.default_rng(2).normal(scale=0.3, size=(64, 13))

@@ -156,16 +156,6 @@ class LearnedPolicy:
         return cls(weights, biases, header_from(header, str(path)))
 
 
-def at_rest_observation(header: PolicyHeader) -> np.ndarray:
-    """What a policy with ``header`` observes at rest at its training target, its memory fresh:
-    where a hover-pinned actor commands hover."""
-    x, y, z, yaw = header.default_target
-    state = np.array([[x, y, z, 0.0, 0.0, yaw, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]])
-    lift = None if header.gravity is None else LiftModel(header.gravity, header.hover_rpm, header.max_rpm, header.action)
-    memory = PolicyMemory(header.observation, 1, header.control_dt or 0.0, lift)
-    return memory.observe(state, np.array([header.default_target]))[0].astype(np.float64)
-
-
 def header_from(values: dict[str, Any], source: str) -> PolicyHeader:
     """A :class:`PolicyHeader` from its JSON form; anything missing or malformed is a
     :class:`PolicyLoadError` naming ``source``."""

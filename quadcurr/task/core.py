@@ -17,7 +17,7 @@ from quadcurr.sim.base import OMEGA, POS, Simulator
 from quadcurr.task.actions import actions_to_rpm
 from quadcurr.task.domains import DomainMixture, InitDomain
 from quadcurr.task.dynamics import DynamicsRanges
-from quadcurr.task.observation import LiftModel, PolicyMemory
+from quadcurr.task.observation import LiftModel, PolicyMemory, at_rest_observation
 from quadcurr.task.observers import MotorCorrection
 from quadcurr.task.reward import RewardTerms, compute_reward, exploration_height
 from quadcurr.task.settings import TaskSettings
@@ -67,8 +67,8 @@ class StabilizationTask:
         self.height_bound = np.zeros(self.n)
         self.prev_omega = np.zeros((self.n, 3))
         self.states = np.zeros((self.n, 12))
-        lift = LiftModel(vehicle.gravity, vehicle.hover_rpm, vehicle.max_rpm, settings.action)
-        self.memory = PolicyMemory(settings.observation, self.n, sim.settings.dt, lift)
+        self.lift = LiftModel(vehicle.gravity, vehicle.hover_rpm, vehicle.max_rpm, settings.action)
+        self.memory = PolicyMemory(settings.observation, self.n, sim.settings.dt, self.lift)
         observers = settings.action.observers
         self.correction = None if observers is None else MotorCorrection(vehicle, observers, sim.settings.dt)
         if self.correction is not None:
@@ -89,6 +89,10 @@ class StabilizationTask:
     @property
     def obs_dim(self) -> int:
         return self.settings.observation.dim
+
+    def at_rest_observation(self) -> np.ndarray:
+        """What a drone at rest at this task's target observes (where a pinned actor hovers)."""
+        return at_rest_observation(self.settings.observation, self.settings.target.as_array(), self.sim.settings.dt, self.lift)
 
     def reset(
         self,

@@ -241,6 +241,17 @@ class PolicyMemory:
             self.expected_acceleration[:] = lift - np.array([0.0, 0.0, self.lift.gravity])
 
 
+def at_rest_observation(
+    settings: ObservationSettings, target: np.ndarray, dt: float, lift: LiftModel | None = None
+) -> np.ndarray:
+    """(d,) what a drone at rest at ``target`` (x, y, z, yaw), level, observes with its memory
+    fresh: where a hover-pinned actor commands hover (``ppo.pin_hover``)."""
+    x, y, z, yaw = (float(v) for v in target)
+    state = np.array([[x, y, z, 0.0, 0.0, yaw, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]])
+    memory = PolicyMemory(settings, 1, dt, lift)
+    return memory.observe(state, np.array([[x, y, z, yaw]]))[0].astype(np.float64)
+
+
 def _clipped_error(states: np.ndarray, targets: np.ndarray, settings: ObservationSettings) -> np.ndarray:
     """p − p_T with its length saturated at ``clip_position`` (direction kept)."""
     error = states[:, POS] - targets[:, :3]

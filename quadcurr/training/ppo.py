@@ -57,27 +57,24 @@ def _hyperparameters(s: PPOSettings) -> dict[str, Any]:
     }
 
 
-def new_ppo(env: VecEnv, s: PPOSettings, seed: int, at_rest: np.ndarray | None = None) -> PPO:
+def new_ppo(env: VecEnv, s: PPOSettings, seed: int) -> PPO:
     """A PPO learner from scratch: separate actor and critic MLPs (paper Table I). With
-    ``s.pin_hover`` its actor commands hover at ``at_rest``, the observation at rest at the
-    target (:func:`quadcurr.controllers.learned.at_rest_observation`)."""
+    ``s.pin_hover`` its actor commands hover where a drone at rest at the env's target is."""
     policy_kwargs: dict[str, Any] = {
         "net_arch": {"pi": list(s.actor), "vf": list(s.critic)},
         "activation_fn": ACTIVATIONS[s.activation],
         "log_std_init": s.log_std_init,
     }
     if s.pin_hover:
-        if at_rest is None:
-            raise ValueError("a hover-pinned actor needs the observation at rest at the target")
-        policy_kwargs["pinned_observation"] = [float(v) for v in at_rest]
+        if not isinstance(env, QuadVecEnv):
+            raise TypeError("a hover-pinned actor learns on a QuadVecEnv, which knows the target it hovers at")
+        policy_kwargs["pinned_observation"] = [float(v) for v in env.task.at_rest_observation()]
     policy = BoundedMeanPolicy if s.bounded_mean else "MlpPolicy"
     model = PPO(policy, env, policy_kwargs=policy_kwargs, seed=seed, device="cpu", verbose=0, **_hyperparameters(s))
     return _bootstrap_in_env(model)
 
 
-def load_ppo(
-    path: Path, env: VecEnv, s: PPOSettings, seed: int, observation: ObservationSettings, at_rest: np.ndarray | None = None
-) -> PPO:
+def load_ppo(path: Path, env: VecEnv, s: PPOSettings, seed: int, observation: ObservationSettings) -> PPO:
     """The learner saved at ``path`` — weights, optimizer state, step count — rebuilt from
     this stage's settings ``s`` on a new env; nothing stored in the file is executed. A
     checkpoint whose networks are not the ones ``s`` builds is refused, naming each setting
@@ -91,7 +88,7 @@ def load_ppo(
         columns = observed_columns(path, metadata.policy_header, observation)
     except PolicyLoadError as exc:
         raise CheckpointMismatch(str(exc)) from None
-    model = new_ppo(env, s, seed, at_rest)
+    model = new_ppo(env, s, seed)
     try:
         policy_state, optimizer_state = read_tensors(path, POLICY_TENSORS), read_tensors(path, OPTIMIZER_TENSORS)
         if columns is not None:

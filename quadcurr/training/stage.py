@@ -19,7 +19,7 @@ import numpy as np
 import torch
 
 from quadcurr.controllers.checkpoint import POLICY_TENSORS, read_tensors
-from quadcurr.controllers.learned import LearnedPolicy, at_rest_observation
+from quadcurr.controllers.learned import LearnedPolicy
 from quadcurr.controllers.loading import policy_from_state_dict
 from quadcurr.envs.vec_env import QuadVecEnv
 from quadcurr.evaluation.metrics import trial_metrics
@@ -159,15 +159,14 @@ class StageRun:
         domain, dynamics = self._training_starts()
         env = QuadVecEnv(stage.ppo.n_envs, self.plan.vehicle, self.plan.sim, self._training_task(), domain, seed, dynamics)
         self.env = env
-        at_rest = at_rest_observation(self.plan.policy_header(stage)) if stage.ppo.pin_hover else None
         if (self.stage_dir / CHECKPOINT).exists():  # resuming this attempt
-            self.model = load_ppo(self.stage_dir / CHECKPOINT, env, stage.ppo, seed, stage.task.observation, at_rest)
+            self.model = load_ppo(self.stage_dir / CHECKPOINT, env, stage.ppo, seed, stage.task.observation)
         else:
             first = self.first_policy
             if first is None:
-                self.model = new_ppo(env, stage.ppo, seed, at_rest)
+                self.model = new_ppo(env, stage.ppo, seed)
             else:
-                self.model = load_ppo(first, env, stage.ppo, seed, stage.task.observation, at_rest)
+                self.model = load_ppo(first, env, stage.ppo, seed, stage.task.observation)
             self.model.num_timesteps = record.end_timesteps
         monitor = RolloutMonitor(self._at_start, self.after_rollout, env.task.max_steps, self._progress_bar_label())
         remaining = stage.stop.max_timesteps - self._attempt_timesteps
