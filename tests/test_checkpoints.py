@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from omegaconf import DictConfig
+from smoke_configs import one_stage_smoke
 
 from quadcurr import load_policy
 from quadcurr.controllers.checkpoint import METADATA, POLICY_TENSORS
@@ -38,23 +38,9 @@ class Payload:
         return (Path.touch, (self.marker,))
 
 
-def smoke(composer, tmp_path: Path, *overrides: str) -> DictConfig:
-    return composer(
-        "train",
-        [
-            "budget=smoke",
-            "curriculum=one_stage",
-            "progress=false",
-            "mlflow.enabled=false",
-            "evaluation.enabled=false",
-            *overrides,
-        ],
-    )
-
-
 @pytest.fixture
 def final_zip(composer, tmp_path: Path) -> Path:
-    train(smoke(composer, tmp_path), tmp_path / "first")
+    train(one_stage_smoke(composer), tmp_path / "first")
     return tmp_path / "first" / "1_omega3" / "final.zip"
 
 
@@ -73,7 +59,7 @@ def test_a_pickle_payload_in_the_tensors_is_refused_not_run(final_zip: Path, tmp
         load_policy(planted)
     assert "\n" not in str(info.value) and "policy.pth is not a plain tensor file" in str(info.value)
     with pytest.raises(ConfigError) as refused:
-        train(smoke(composer, tmp_path, f"init_from={planted}"), tmp_path / "run")
+        train(one_stage_smoke(composer, f"init_from={planted}"), tmp_path / "run")
     assert refused.value.key == "init_from" and "\n" not in str(refused.value)
     assert not (tmp_path / "run").exists()
     assert not marker.exists()
@@ -88,7 +74,7 @@ def test_a_pickle_payload_in_sb3_data_is_never_read(final_zip: Path, tmp_path: P
     data["policy_kwargs"] = {":serialized:": base64.b64encode(pickle.dumps(Payload(marker))).decode()}
     planted = replaced(final_zip, tmp_path / "planted.zip", "data", json.dumps(data).encode())
     load_policy(planted)
-    summary = train(smoke(composer, tmp_path, f"init_from={planted}"), tmp_path / "run")
+    summary = train(one_stage_smoke(composer, f"init_from={planted}"), tmp_path / "run")
     assert summary["stages"][0]["timesteps"] > 0
     assert not marker.exists()
     # the payload is live: Stable-Baselines3's own loader runs it
@@ -100,13 +86,13 @@ def test_a_pickle_payload_in_sb3_data_is_never_read(final_zip: Path, tmp_path: P
 def test_a_checkpoint_with_other_networks_is_refused_by_name(final_zip: Path, tmp_path: Path, composer) -> None:
     """ppo=paper trains SB3's stock policy (no tanh on the mean); loading it where the config
     builds a bounded mean must fail, naming the setting, before anything is written."""
-    train(smoke(composer, tmp_path, "ppo.bounded_mean=false", "ppo.activation=relu"), tmp_path / "stock")
+    train(one_stage_smoke(composer, "ppo.bounded_mean=false", "ppo.activation=relu"), tmp_path / "stock")
     stock = tmp_path / "stock" / "1_omega3" / "final.zip"
     with pytest.raises(ConfigError) as info:
-        load_plan(smoke(composer, tmp_path, f"init_from={stock}"))
+        load_plan(one_stage_smoke(composer, f"init_from={stock}"))
     assert info.value.key == "init_from"
     assert "bounded_mean: checkpoint False, config True" in str(info.value) and "activation: checkpoint 'relu'" in str(info.value)
-    plan = load_plan(smoke(composer, tmp_path))
+    plan = load_plan(one_stage_smoke(composer))
     stage = plan.stages[0]
     env = QuadVecEnv(stage.ppo.n_envs, plan.vehicle, plan.sim, stage.task, stage.domain, 0)
     with pytest.raises(CheckpointMismatch, match="bounded_mean"):
@@ -132,7 +118,7 @@ def test_a_stage_checkpoint_loads_anywhere(final_zip: Path, tmp_path: Path) -> N
 
 
 def test_a_finetuned_run_copied_elsewhere_loads_its_stage_checkpoints(final_zip: Path, tmp_path: Path, composer) -> None:
-    train(smoke(composer, tmp_path, f"init_from={final_zip}"), tmp_path / "tuned")
+    train(one_stage_smoke(composer, f"init_from={final_zip}"), tmp_path / "tuned")
     shutil.rmtree(tmp_path / "first")  # init_from no longer exists, as on another machine
     moved = tmp_path / "copied"
     shutil.move(tmp_path / "tuned", moved)
@@ -160,12 +146,12 @@ def test_a_corrupt_policy_header_is_a_policy_load_error(final_zip: Path, tmp_pat
 def test_a_policy_fine_tuned_with_more_memory_starts_as_it_was(final_zip: Path, tmp_path: Path, composer) -> None:
     """init_from a policy without the previous action into a stage that observes it: the new
     inputs start with zero weights, so actor and critic answer as before whatever they hold."""
-    cfg = smoke(composer, tmp_path, f"init_from={final_zip}", "task.observation.previous_action=true")
+    cfg = one_stage_smoke(composer, f"init_from={final_zip}", "task.observation.previous_action=true")
     plan = load_plan(cfg)
     stage = plan.stages[0]
     env = QuadVecEnv(stage.ppo.n_envs, plan.vehicle, plan.sim, stage.task, stage.domain, 0)
     widened = load_ppo(final_zip, env, stage.ppo, 0, stage.task.observation)
-    plain = smoke(composer, tmp_path)
+    plain = one_stage_smoke(composer)
     base = load_plan(plain).stages[0]
     base_env = QuadVecEnv(base.ppo.n_envs, plan.vehicle, plan.sim, base.task, base.domain, 0)
     original = load_ppo(final_zip, base_env, base.ppo, 0, base.task.observation)
@@ -183,13 +169,13 @@ def test_a_policy_fine_tuned_with_more_memory_starts_as_it_was(final_zip: Path, 
 
 
 def test_a_policy_is_not_fine_tuned_on_less_than_it_observes(final_zip: Path, tmp_path: Path, composer) -> None:
-    train(smoke(composer, tmp_path, "task.observation.previous_action=true"), tmp_path / "memory")
+    train(one_stage_smoke(composer, "task.observation.previous_action=true"), tmp_path / "memory")
     with_memory = tmp_path / "memory" / "1_omega3" / "final.zip"
     with pytest.raises(ConfigError) as info:
-        load_plan(smoke(composer, tmp_path, f"init_from={with_memory}"))
+        load_plan(one_stage_smoke(composer, f"init_from={with_memory}"))
     assert info.value.key == "init_from" and "it observes previous_action, which the stage does not" in str(info.value)
     with pytest.raises(ConfigError, match="the relative state"):
-        load_plan(smoke(composer, tmp_path, f"init_from={final_zip}", "task.observation.kind=relative"))
+        load_plan(one_stage_smoke(composer, f"init_from={final_zip}", "task.observation.kind=relative"))
 
 
 def test_a_longer_action_history_widens_in_after_the_newest_action() -> None:

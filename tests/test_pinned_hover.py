@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from omegaconf import DictConfig
+from smoke_configs import one_stage_smoke
 
 from quadcurr import load_policy
 from quadcurr.controllers.checkpoint import METADATA
@@ -20,20 +20,6 @@ from quadcurr.errors import ConfigError
 from quadcurr.training.curriculum import TrainPlan, load_plan
 from quadcurr.training.ppo import CheckpointMismatch, load_ppo, new_ppo
 from quadcurr.training.runner import train
-
-
-def smoke(composer, *overrides: str) -> DictConfig:
-    return composer(
-        "train",
-        [
-            "budget=smoke",
-            "curriculum=one_stage",
-            "progress=false",
-            "mlflow.enabled=false",
-            "evaluation.enabled=false",
-            *overrides,
-        ],
-    )
 
 
 def learner(plan: TrainPlan, seed: int = 0):  # type: ignore[no-untyped-def]
@@ -49,28 +35,28 @@ def mean_action(model, obs: np.ndarray) -> np.ndarray:  # type: ignore[no-untype
 
 @pytest.fixture
 def pinned_run(composer, tmp_path: Path) -> Path:
-    train(smoke(composer, "ppo.pin_hover=true"), tmp_path / "pinned")
+    train(one_stage_smoke(composer, "ppo.pin_hover=true"), tmp_path / "pinned")
     return tmp_path / "pinned"
 
 
 def test_the_observation_at_rest_is_the_target_seen_from_the_target(composer) -> None:
-    _, at_rest = learner(load_plan(smoke(composer)))
+    _, at_rest = learner(load_plan(one_stage_smoke(composer)))
     np.testing.assert_array_equal(at_rest, [0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0])  # heading: cos(yaw error) = 1
 
 
 def test_a_pinned_actor_commands_hover_at_rest_before_and_after_training(composer) -> None:
-    model, at_rest = learner(load_plan(smoke(composer, "ppo.pin_hover=true")))
+    model, at_rest = learner(load_plan(one_stage_smoke(composer, "ppo.pin_hover=true")))
     assert np.all(mean_action(model, at_rest[None]) == 0.0)
     model.learn(total_timesteps=2 * model.n_steps * model.n_envs)
     assert np.all(mean_action(model, at_rest[None]) == 0.0)
     elsewhere = np.random.default_rng(0).normal(size=(8, len(at_rest))).astype(np.float32)
     assert np.all(np.abs(mean_action(model, elsewhere)) > 0)  # only there: the actor is not a constant
-    unpinned, _ = learner(load_plan(smoke(composer, "ppo.pin_hover=false")))
+    unpinned, _ = learner(load_plan(one_stage_smoke(composer, "ppo.pin_hover=false")))
     assert np.all(mean_action(unpinned, at_rest[None]) != 0.0)  # what the pin removes
 
 
 def test_the_deployed_policy_is_the_pinned_actor(composer) -> None:
-    plan = load_plan(smoke(composer, "ppo.pin_hover=true"))
+    plan = load_plan(one_stage_smoke(composer, "ppo.pin_hover=true"))
     model, at_rest = learner(plan)
     model.learn(total_timesteps=2 * model.n_steps * model.n_envs)
     policy = policy_from_state_dict(model.policy.state_dict(), plan.policy_header(plan.stages[0]))
@@ -90,7 +76,7 @@ def test_a_pinned_run_ships_a_policy_that_hovers_at_its_target(pinned_run: Path)
 def test_pinned_and_unpinned_checkpoints_do_not_mix(pinned_run: Path, composer, tmp_path: Path) -> None:
     pinned = pinned_run / "1_omega3" / "final.zip"
     with pytest.raises(ConfigError) as info:
-        load_plan(smoke(composer, f"init_from={pinned}", "ppo.pin_hover=false"))
+        load_plan(one_stage_smoke(composer, f"init_from={pinned}", "ppo.pin_hover=false"))
     assert info.value.key == "init_from" and "pin_hover: checkpoint True, config False" in str(info.value)
     # a checkpoint from before the setting existed is an unpinned one
     with zipfile.ZipFile(pinned) as archive:
@@ -102,7 +88,7 @@ def test_pinned_and_unpinned_checkpoints_do_not_mix(pinned_run: Path, composer, 
     with zipfile.ZipFile(old, "w") as archive:
         for name, data in members.items():
             archive.writestr(name, data)
-    plan = load_plan(smoke(composer, "ppo.pin_hover=true"))
+    plan = load_plan(one_stage_smoke(composer, "ppo.pin_hover=true"))
     stage = plan.stages[0]
     env = QuadVecEnv(stage.ppo.n_envs, plan.vehicle, plan.sim, stage.task, stage.domain, 0)
     with pytest.raises(CheckpointMismatch, match="pin_hover: checkpoint False, config True"):
@@ -112,7 +98,7 @@ def test_pinned_and_unpinned_checkpoints_do_not_mix(pinned_run: Path, composer, 
 def test_a_pinned_policy_given_memory_still_hovers_at_rest(pinned_run: Path, composer) -> None:
     """Fine-tuning widens the observation (here by the previous action, zero at rest): the pin
     moves to the wider observation at rest, and the policy acts as before."""
-    plan = load_plan(smoke(composer, "ppo.pin_hover=true", "task.observation.previous_action=true"))
+    plan = load_plan(one_stage_smoke(composer, "ppo.pin_hover=true", "task.observation.previous_action=true"))
     stage = plan.stages[0]
     env = QuadVecEnv(stage.ppo.n_envs, plan.vehicle, plan.sim, stage.task, stage.domain, 0)
     at_rest = env.task.at_rest_observation()
@@ -127,5 +113,5 @@ def test_a_pinned_policy_given_memory_still_hovers_at_rest(pinned_run: Path, com
 
 def test_pinning_needs_the_bounded_mean(composer) -> None:
     with pytest.raises(ConfigError) as info:
-        load_plan(smoke(composer, "ppo.pin_hover=true", "ppo.bounded_mean=false"))
+        load_plan(one_stage_smoke(composer, "ppo.pin_hover=true", "ppo.bounded_mean=false"))
     assert "pin_hover" in info.value.key
