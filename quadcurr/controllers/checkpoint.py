@@ -29,7 +29,7 @@ PINNED_OBSERVATION = "pinned_observation"  # in POLICY_TENSORS of a hover-pinned
 @dataclass(frozen=True)
 class CheckpointMetadata:
     num_timesteps: int
-    network: dict[str, Any]  # actor, critic, activation, bounded_mean
+    network: dict[str, Any]  # actor, critic, activation, bounded_mean, pin_hover
     policy_header: dict[str, Any]  # as :class:`PolicyHeader` serialises
 
 
