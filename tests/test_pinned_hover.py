@@ -33,10 +33,16 @@ def mean_action(model, obs: np.ndarray) -> np.ndarray:  # type: ignore[no-untype
         return model.policy.get_distribution(torch.as_tensor(obs, dtype=torch.float32)).distribution.mean.numpy()
 
 
-@pytest.fixture
-def pinned_run(composer, tmp_path: Path) -> Path:
-    train(one_stage_smoke(composer, "ppo.pin_hover=true"), tmp_path / "pinned")
-    return tmp_path / "pinned"
+@pytest.fixture(scope="module")
+def pinned_run(tmp_path_factory) -> Path:
+    """A finished (tiny) pinned training run, shared by the tests that only read it."""
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_module
+
+    run = tmp_path_factory.mktemp("pinned") / "run"
+    with initialize_config_module(config_module="quadcurr.conf", version_base="1.3"):
+        train(one_stage_smoke(hydra_compose, "ppo.pin_hover=true"), run)
+    return run
 
 
 def test_the_observation_at_rest_is_the_target_seen_from_the_target(composer) -> None:
