@@ -125,7 +125,6 @@ def test_a_kill_midway_through_the_schedule_resumes_onto_the_same_schedule(compo
         ("curriculum.stages.auto.autocurriculum.step=0", "curriculum.stages.auto.autocurriculum.step"),
         ("curriculum.stages.auto.autocurriculum.lower_at=0.95", "curriculum.stages.auto.autocurriculum.lower_at"),
         ("curriculum.stages.auto.autocurriculum.start=1.5", "curriculum.stages.auto.autocurriculum.start"),
-        ("curriculum.stages.auto.autocurriculum.lowest=0.2", "curriculum.stages.auto.autocurriculum.lowest"),
         ("+curriculum.stages.auto.autocurriculum.speed=2", "curriculum.stages.auto.autocurriculum.speed"),
         ("+curriculum.stages.auto.stop.attempts=2", "curriculum.stages.auto.stop.attempts"),
         ("curriculum.stages.auto.autocurriculum.phases=[[wind]]", "curriculum.stages.auto.autocurriculum.phases"),
@@ -167,8 +166,6 @@ def test_the_rule_moves_by_one_step_within_zero_and_one() -> None:
     assert rule.next_difficulty(0.5, 0.6) == 0.5
     assert rule.next_difficulty(0.25, 0.49) == 0.0
     assert rule.next_difficulty(0.0, 0.0) == 0.0
-    floored = AutoCurriculum(start=0.25, lowest=0.25, step=0.25)
-    assert floored.next_difficulty(0.5, 0.0) == 0.25 and floored.next_difficulty(0.25, 0.0) == 0.25
 
 
 def test_a_scaled_domain_shrinks_every_range_towards_rest_at_its_centre() -> None:

@@ -14,7 +14,6 @@ stages:
       step: 0.1
       raise_at: 0.9       # of the check's flights meeting the spec
       lower_at: 0.5
-      lowest: 0.0         # d never falls below this (at most start)
       every: 100_000      # samples between checks below full difficulty
       trials: 256
       phases: [[position, attitude, yaw, velocity]]  # what grows, group after group; the rest start full

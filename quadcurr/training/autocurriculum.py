@@ -7,8 +7,7 @@ of its model mismatch × d; ``phases`` can grow the parts one group after the ot
 positions and yaws first, attitudes and velocities second, the order of Ω2 → Ω3), and a part
 in no group starts at the target's full range. Every ``every`` samples the policy flies ``trials`` deterministic
 starts from the *current* domain and is scored by the spec: at or above ``raise_at`` of them
-meeting it, d rises by ``step``; below ``lower_at`` (a collapse) it falls back by ``step``, to
-no lower than ``lowest``.
+meeting it, d rises by ``step``; below ``lower_at`` (a collapse) it falls back by ``step``.
 At d = 1 the stage's own spec check (the budget's 1024 flights) takes over, as for any stage:
 it stops the stage when met, and a collapse there lowers d again. Nothing else is hand-set:
 no intermediate domains, no per-stage caps. ``growing_out_of_bounds`` can end episodes that
@@ -33,7 +32,6 @@ class AutoCurriculum:
     step: float = 0.1
     raise_at: float = 0.9  # success on the current domain that raises the difficulty
     lower_at: float = 0.5  # below this it falls back
-    lowest: float = 0.0  # ... but never below this
     every: int = 100_000  # samples between checks below full difficulty
     trials: int = 256  # flights per check below full difficulty
     # the parts of the domain the difficulty grows, one group after the other: with K groups,
@@ -51,7 +49,6 @@ class AutoCurriculum:
         check(0 < self.step <= 1, "step", f"must lie in (0, 1], got {self.step}")
         check(0 < self.raise_at <= 1, "raise_at", f"must lie in (0, 1], got {self.raise_at}")
         check(0 <= self.lower_at < self.raise_at, "lower_at", f"must lie in [0, raise_at = {self.raise_at}), got {self.lower_at}")
-        check(0 <= self.lowest <= self.start, "lowest", f"must lie in [0, start = {self.start}], got {self.lowest}")
         check(self.every > 0, "every", f"must be positive, got {self.every}")
         check(self.trials > 0, "trials", f"must be positive, got {self.trials}")
         check(0 <= self.target_share < 1, "target_share", f"must lie in [0, 1), got {self.target_share}")
@@ -67,7 +64,7 @@ class AutoCurriculum:
         if success >= self.raise_at:
             return min(1.0, round(difficulty + self.step, 9))
         if success < self.lower_at:
-            return max(self.lowest, round(difficulty - self.step, 9))
+            return max(0.0, round(difficulty - self.step, 9))
         return difficulty
 
 
