@@ -98,6 +98,7 @@ ppo:
   activation: tanh
   log_std_init: -1.4
   bounded_mean: true
+  pin_hover: false
   torch_threads: 1
 dynamics:
   name: nominal
