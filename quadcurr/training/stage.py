@@ -156,6 +156,9 @@ class StageRun:
         torch.set_num_threads(stage.ppo.torch_threads)
         # A distinct, reproducible stream per stage and attempt.
         seed = self.plan.run.seed * 1000 + self.index + 100 * (record.attempt - 1)
+        if stage.auto is not None and record.difficulty is None:  # a fresh auto stage: at the rule's start
+            record.difficulty = stage.auto.start
+            record.difficulty_history.append((record.timesteps, stage.auto.start, None))
         domain, dynamics = self._training_starts()
         env = QuadVecEnv(stage.ppo.n_envs, self.plan.vehicle, self.plan.sim, self._training_task(), domain, seed, dynamics)
         self.env = env
@@ -244,10 +247,7 @@ class StageRun:
         stage, auto = self.stage, self.stage.auto
         if auto is None:
             return stage.domain, stage.dynamics
-        if self.record.difficulty is None:
-            self.record.difficulty = auto.start
-            self.record.difficulty_history.append((self.record.timesteps, auto.start, None))
-        return start_distribution(auto, stage.domain, stage.dynamics, self.record.difficulty)
+        return start_distribution(auto, stage.domain, stage.dynamics, self._difficulty)
 
     def _training_starts(self) -> tuple[InitDomain | DomainMixture, DynamicsRanges]:
         """The current domain with the rule's share of target starts mixed in (for training;
@@ -258,13 +258,10 @@ class StageRun:
         return training_starts(self.stage.auto, self.stage.domain, domain), dynamics
 
     def _training_task(self) -> TaskSettings:
-        """The stage's task as training runs it at the current difficulty (before the first
-        episode: the rule's start)."""
-        auto = self.stage.auto
-        if auto is None:
+        """The stage's task as training runs it at the current difficulty."""
+        if self.stage.auto is None:
             return self.stage.task
-        difficulty = auto.start if self.record.difficulty is None else self.record.difficulty
-        return task_at(auto, self.stage.task, difficulty)
+        return task_at(self.stage.auto, self.stage.task, self._difficulty)
 
     def _difficulty_check(self) -> dict[str, float]:
         """Fly the current policy from the current (scaled) domain; move the difficulty."""
