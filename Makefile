@@ -16,10 +16,11 @@ install: $(STAMP)
 train: $(STAMP)
 	$(BIN)/quadcurr train curriculum=three_stage
 
-# the default tests, a file per worker process (module fixtures are built once)
+# the default tests, a file per worker process (module fixtures are built once); the 15
+# slowest listed at the end, to see where the suite's minutes go
 TEST_WORKERS ?= 2
 test: $(STAMP)
-	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile --durations=15
 
 # every test, the slow ones (real sweeps through launchers) included
 test-slow: $(STAMP)

@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 
 from quadcurr.reports.collect import Collected
-from quadcurr.reports.compare import mean_ci, median_ci, time_to_spec_markdown, time_to_spec_table
+from quadcurr.reports.compare import mean_ci, median_ci, seed_markdown, seed_table, time_to_spec_markdown, time_to_spec_table
 
 
 def cli(*args: str) -> subprocess.CompletedProcess:
@@ -47,6 +47,33 @@ def test_time_to_spec_table_takes_medians_over_seeds() -> None:
     assert "| a | 2 / 3 | 3.00 (1.00 – never) | 3.0 (1.0 – never) |" in time_to_spec_markdown(t.reset_index())
 
 
+def test_seed_table_sums_each_runs_stages_and_shows_a_seed_that_never_met_the_spec() -> None:
+    stages = pd.DataFrame(
+        {
+            "run_id": ["r1", "r1", "r2", "r3"],
+            "timesteps": [1e6, 2e6, 4e6, 5e5],
+            "wall_clock_s": [60.0, 120.0, 300.0, 30.0],
+        }
+    )
+    runs = pd.DataFrame(
+        {
+            "run_id": ["r2", "r1", "r3"],
+            "curriculum": ["b", "b", "a"],
+            "seed": [1, 0, 0],
+            "samples_to_spec": [None, 2.5e6, 4e5],
+            "wall_clock_to_spec_s": [None, 150.0, 24.0],
+            "robust_success_rate": [0.5, 29 / 30, None],
+        }
+    )
+    t = seed_table(Collected(stages, runs, pd.DataFrame()))
+    assert list(zip(t["curriculum"], t["seed"])) == [("a", 0), ("b", 0), ("b", 1)]
+    assert list(t["samples"]) == [5e5, 3e6, 4e6] and list(t["wall_clock_s"]) == [30.0, 180.0, 300.0]
+    text = seed_markdown(t)
+    assert "| b | 0 | 3.00 | 3.0 | 2.50 | 97 % |" in text
+    assert "| b | 1 | 4.00 | 5.0 | never | 50 % |" in text
+    assert "| a | 0 | 0.50 | 0.5 | 0.40 | – |" in text
+
+
 def test_compare_tabulates_seeds_of_each_curriculum(tmp_path: Path) -> None:
     uri = f"sqlite:///{tmp_path}/mlflow.db"
     for seed in (0, 1):
@@ -74,6 +101,10 @@ def test_compare_tabulates_seeds_of_each_curriculum(tmp_path: Path) -> None:
     ]
     assert total["robust_success_rate_mean"] == pytest.approx(sum(successes) / 2)
     assert total["seeds_meeting_spec"] == sum(s >= 0.95 for s in successes)
+    seeds = pd.read_csv(tmp_path / "cmp" / "seeds.csv")
+    assert list(seeds["seed"]) == [0, 1] and list(seeds["robust_success_rate"]) == pytest.approx(successes)
+    assert seeds["samples"].sum() == pytest.approx(2 * total["samples_mean"])
+    assert "| three_stage | 1 |" in (tmp_path / "cmp" / "table.md").read_text()
     assert (tmp_path / "cmp" / "ecr.png").stat().st_size > 10_000
 
     nothing = cli("compare", f"mlflow.tracking_uri={uri}", "sweep=no-such-sweep", f"hydra.run.dir={tmp_path}/none")

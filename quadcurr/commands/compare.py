@@ -1,4 +1,4 @@
-"""``quadcurr compare [sweep=...] [curricula=[...]] [filter=...]``: Table II, time to spec and ECR curves."""
+"""``quadcurr compare [sweep=...] [curricula=[...]] [filter=...]``: Table II, time to spec, per-seed lines and ECR curves."""
 
 from __future__ import annotations
 
@@ -15,7 +15,15 @@ from quadcurr.commands.common import CONFIG_PATH, run_reporting_errors
 def _compare(cfg: DictConfig) -> None:
     from quadcurr.configtools import build, to_plain
     from quadcurr.reports.collect import RunFilter, collect
-    from quadcurr.reports.compare import ecr_figure, markdown, table, time_to_spec_markdown, time_to_spec_table
+    from quadcurr.reports.compare import (
+        ecr_figure,
+        markdown,
+        seed_markdown,
+        seed_table,
+        table,
+        time_to_spec_markdown,
+        time_to_spec_table,
+    )
     from quadcurr.tracking import Tracker, TrackingSettings
 
     values = {k: v for k, v in (to_plain(cfg) or {}).items() if k != "mlflow"}
@@ -27,15 +35,16 @@ def _compare(cfg: DictConfig) -> None:
         raise SystemExit(1)
     out = Path(HydraConfig.get().runtime.output_dir)
     out.mkdir(parents=True, exist_ok=True)
-    result, reached = table(data), time_to_spec_table(data)
-    text = markdown(result) + "\n" + time_to_spec_markdown(reached)
+    result, reached, seeds = table(data), time_to_spec_table(data), seed_table(data)
+    text = markdown(result) + "\n" + time_to_spec_markdown(reached) + "\n" + seed_markdown(seeds)
     print(text)
     result.to_csv(out / "table.csv", index=False)
     reached.to_csv(out / "time_to_spec.csv", index=False)
+    seeds.to_csv(out / "seeds.csv", index=False)
     (out / "table.md").write_text(text)
     data.stages.to_csv(out / "stages.csv", index=False)
     ecr_figure(data, out / "ecr.png")
-    print(f"{data.runs['run_id'].nunique()} runs; table.csv, time_to_spec.csv, table.md and ecr.png in {out}")
+    print(f"{data.runs['run_id'].nunique()} runs; table.csv, time_to_spec.csv, seeds.csv, table.md and ecr.png in {out}")
 
 
 @hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="compare")

@@ -1,5 +1,5 @@
 """The paper's Table II over seeds (mean ± 95 % CI), the time to spec (median and its 95 %
-bootstrap CI) and the ECR curves of every curriculum."""
+bootstrap CI), the per-seed lines behind both and the ECR curves of every curriculum."""
 
 from __future__ import annotations
 
@@ -48,6 +48,29 @@ def time_to_spec_table(data: Collected) -> pd.DataFrame:
             row[f"{name}_median"], row[f"{name}_ci_low"], row[f"{name}_ci_high"] = median_ci(runs[name])
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def seed_table(data: Collected) -> pd.DataFrame:
+    """One row per run (a curriculum's seed): its total samples and wall-clock, when its target
+    domain first met the spec check (NaN: never) and its robust success — the lines behind
+    each mean, so one seed's luck is visible."""
+    totals = data.stages.groupby("run_id").agg(samples=("timesteps", "sum"), wall_clock_s=("wall_clock_s", "sum"))
+    columns = ["run_id", "curriculum", "seed", "samples_to_spec", "wall_clock_to_spec_s", "robust_success_rate"]
+    runs = data.runs[columns].join(totals, on="run_id")
+    return runs.sort_values(["curriculum", "seed"]).reset_index(drop=True)
+
+
+def seed_markdown(t: pd.DataFrame) -> str:
+    """The per-seed lines as Markdown: samples in millions, wall-clock in minutes."""
+    lines = [
+        "| curriculum | seed | samples [M] | wall-clock [min] | samples to spec [M] | robust success |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in t.itertuples():
+        to_spec = "never" if pd.isna(r.samples_to_spec) else f"{r.samples_to_spec / 1e6:.2f}"
+        success = "–" if pd.isna(r.robust_success_rate) else f"{r.robust_success_rate * 100:.0f} %"
+        lines.append(f"| {r.curriculum} | {r.seed} | {r.samples / 1e6:.2f} | {r.wall_clock_s / 60:.1f} | {to_spec} | {success} |")
+    return "\n".join(lines) + "\n"
 
 
 def table(data: Collected) -> pd.DataFrame:
