@@ -11,7 +11,15 @@ import pandas as pd
 import pytest
 
 from quadcurr.reports.collect import Collected
-from quadcurr.reports.compare import mean_ci, median_ci, seed_markdown, seed_table, time_to_spec_markdown, time_to_spec_table
+from quadcurr.reports.compare import (
+    mean_ci,
+    median_ci,
+    mixed_commits,
+    seed_markdown,
+    seed_table,
+    time_to_spec_markdown,
+    time_to_spec_table,
+)
 
 
 def cli(*args: str) -> subprocess.CompletedProcess:
@@ -60,6 +68,7 @@ def test_seed_table_sums_each_runs_stages_and_shows_a_seed_that_never_met_the_sp
             "run_id": ["r2", "r1", "r3"],
             "curriculum": ["b", "b", "a"],
             "seed": [1, 0, 0],
+            "commit": ["778f100cf73838aae21bf9b7c356d760a76215e0", "778f100cf73838aae21bf9b7c356d760a76215e0-dirty", None],
             "samples_to_spec": [None, 2.5e6, 4e5],
             "wall_clock_to_spec_s": [None, 150.0, 24.0],
             "robust_success_rate": [0.5, 29 / 30, None],
@@ -69,9 +78,14 @@ def test_seed_table_sums_each_runs_stages_and_shows_a_seed_that_never_met_the_sp
     assert list(zip(t["curriculum"], t["seed"])) == [("a", 0), ("b", 0), ("b", 1)]
     assert list(t["samples"]) == [5e5, 3e6, 4e6] and list(t["wall_clock_s"]) == [30.0, 180.0, 300.0]
     text = seed_markdown(t)
-    assert "| b | 0 | 3.00 | 3.0 | 2.50 | 97 % |" in text
-    assert "| b | 1 | 4.00 | 5.0 | never | 50 % |" in text
-    assert "| a | 0 | 0.50 | 0.5 | 0.40 | – |" in text
+    assert "| b | 0 | 3.00 | 3.0 | 2.50 | 97 % | 778f100-dirty |" in text
+    assert "| b | 1 | 4.00 | 5.0 | never | 50 % | 778f100 |" in text
+    assert "| a | 0 | 0.50 | 0.5 | 0.40 | – | – |" in text
+    assert mixed_commits(t) == (
+        "the runs were trained at 3 commits: 778f100cf73838aae21bf9b7c356d760a76215e0, "
+        "778f100cf73838aae21bf9b7c356d760a76215e0-dirty, unknown"
+    )
+    assert mixed_commits(t[t["curriculum"] == "b"].assign(commit="abc")) is None
 
 
 def test_compare_tabulates_seeds_of_each_curriculum(tmp_path: Path) -> None:
@@ -103,6 +117,8 @@ def test_compare_tabulates_seeds_of_each_curriculum(tmp_path: Path) -> None:
     assert total["seeds_meeting_spec"] == sum(s >= 0.95 for s in successes)
     seeds = pd.read_csv(tmp_path / "cmp" / "seeds.csv")
     assert list(seeds["seed"]) == [0, 1] and list(seeds["robust_success_rate"]) == pytest.approx(successes)
+    assert seeds["commit"].nunique() == 1 and seeds["commit"][0] == (tmp_path / "run0" / "commit.txt").read_text().strip()
+    assert "were trained at" not in result.stderr
     assert seeds["samples"].sum() == pytest.approx(2 * total["samples_mean"])
     assert "| three_stage | 1 |" in (tmp_path / "cmp" / "table.md").read_text()
     assert (tmp_path / "cmp" / "ecr.png").stat().st_size > 10_000

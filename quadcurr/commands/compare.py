@@ -18,6 +18,7 @@ def _compare(cfg: DictConfig) -> None:
     from quadcurr.reports.compare import (
         ecr_figure,
         markdown,
+        mixed_commits,
         seed_markdown,
         seed_table,
         table,
@@ -44,6 +45,8 @@ def _compare(cfg: DictConfig) -> None:
     (out / "table.md").write_text(text)
     data.stages.to_csv(out / "stages.csv", index=False)
     ecr_figure(data, out / "ecr.png")
+    if mixed := mixed_commits(seeds):
+        print(f"quadcurr compare: {mixed}", file=sys.stderr)
     print(f"{data.runs['run_id'].nunique()} runs; table.csv, time_to_spec.csv, seeds.csv, table.md and ecr.png in {out}")
 
 

@@ -83,6 +83,7 @@ def collect(client, f: RunFilter) -> Collected:  # type: ignore[no-untyped-def]
             base
             | {
                 "sweep": tags.get("sweep"),
+                "commit": tags.get("git_commit"),
                 "robust_success_rate": parent.data.metrics.get("robust/overall/success_rate"),
                 "samples_to_spec": parent.data.metrics.get("samples_to_spec"),  # absent: never met
                 "wall_clock_to_spec_s": parent.data.metrics.get("wall_clock_to_spec_s"),

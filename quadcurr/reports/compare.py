@@ -52,24 +52,34 @@ def time_to_spec_table(data: Collected) -> pd.DataFrame:
 
 def seed_table(data: Collected) -> pd.DataFrame:
     """One row per run (a curriculum's seed): its total samples and wall-clock, when its target
-    domain first met the spec check (NaN: never) and its robust success — the lines behind
-    each mean, so one seed's luck is visible."""
+    domain first met the spec check (NaN: never), its robust success and the commit it trained
+    at — the lines behind each mean, so one seed's luck, or a run from other code, is visible."""
     totals = data.stages.groupby("run_id").agg(samples=("timesteps", "sum"), wall_clock_s=("wall_clock_s", "sum"))
-    columns = ["run_id", "curriculum", "seed", "samples_to_spec", "wall_clock_to_spec_s", "robust_success_rate"]
+    columns = ["run_id", "curriculum", "seed", "commit", "samples_to_spec", "wall_clock_to_spec_s", "robust_success_rate"]
     runs = data.runs[columns].join(totals, on="run_id")
     return runs.sort_values(["curriculum", "seed"]).reset_index(drop=True)
+
+
+def mixed_commits(seeds: pd.DataFrame) -> str | None:
+    """A warning when the runs compared were trained at more than one commit (a table over
+    them compares code as well as curricula); None when they share one."""
+    commits = sorted(seeds["commit"].fillna("unknown").unique())
+    return None if len(commits) <= 1 else f"the runs were trained at {len(commits)} commits: {', '.join(commits)}"
 
 
 def seed_markdown(t: pd.DataFrame) -> str:
     """The per-seed lines as Markdown: samples in millions, wall-clock in minutes."""
     lines = [
-        "| curriculum | seed | samples [M] | wall-clock [min] | samples to spec [M] | robust success |",
-        "|---|---|---|---|---|---|",
+        "| curriculum | seed | samples [M] | wall-clock [min] | samples to spec [M] | robust success | commit |",
+        "|---|---|---|---|---|---|---|",
     ]
     for r in t.itertuples():
         to_spec = "never" if pd.isna(r.samples_to_spec) else f"{r.samples_to_spec / 1e6:.2f}"
         success = "–" if pd.isna(r.robust_success_rate) else f"{r.robust_success_rate * 100:.0f} %"
-        lines.append(f"| {r.curriculum} | {r.seed} | {r.samples / 1e6:.2f} | {r.wall_clock_s / 60:.1f} | {to_spec} | {success} |")
+        commit = "–" if pd.isna(r.commit) else str(r.commit)[:7] + ("-dirty" if str(r.commit).endswith("-dirty") else "")
+        lines.append(
+            f"| {r.curriculum} | {r.seed} | {r.samples / 1e6:.2f} | {r.wall_clock_s / 60:.1f} | {to_spec} | {success} | {commit} |"
+        )
     return "\n".join(lines) + "\n"
 
 
