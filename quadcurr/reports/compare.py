@@ -50,13 +50,17 @@ def time_to_spec_table(data: Collected) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def run_totals(stages: pd.DataFrame) -> pd.DataFrame:
+    """Each run's samples and wall-clock summed over its stages, indexed by ``run_id``."""
+    return stages.groupby("run_id").agg(samples=("timesteps", "sum"), wall_clock_s=("wall_clock_s", "sum"))
+
+
 def seed_table(data: Collected) -> pd.DataFrame:
     """One row per run (a curriculum's seed): its total samples and wall-clock, when its target
     domain first met the spec check (NaN: never), its robust success and the commit it trained
     at — the lines behind each mean, so one seed's luck, or a run from other code, is visible."""
-    totals = data.stages.groupby("run_id").agg(samples=("timesteps", "sum"), wall_clock_s=("wall_clock_s", "sum"))
     columns = ["run_id", "curriculum", "seed", "commit", "samples_to_spec", "wall_clock_to_spec_s", "robust_success_rate"]
-    runs = data.runs[columns].join(totals, on="run_id")
+    runs = data.runs[columns].join(run_totals(data.stages), on="run_id")
     return runs.sort_values(["curriculum", "seed"]).reset_index(drop=True)
 
 
@@ -93,9 +97,9 @@ def table(data: Collected) -> pd.DataFrame:
         for stage in order:
             s = stages[stages["stage"] == stage]
             rows.append(_row(curriculum, stage, s["timesteps"], s["wall_clock_s"], s["final_ecr"], None))
-        per_run = stages.groupby("run_id").agg(timesteps=("timesteps", "sum"), wall_clock_s=("wall_clock_s", "sum"))
+        per_run = run_totals(stages)
         last = stages.sort_values("stage_index").groupby("run_id").tail(1).set_index("run_id")["final_ecr"]
-        total = _row(curriculum, TOTAL, per_run["timesteps"], per_run["wall_clock_s"], last, runs["robust_success_rate"])
+        total = _row(curriculum, TOTAL, per_run["samples"], per_run["wall_clock_s"], last, runs["robust_success_rate"])
         total["seeds_meeting_spec"] = int((runs["robust_success_rate"] >= SPEC_SUCCESS).sum())
         rows.append(total)
     return pd.DataFrame(rows)
