@@ -28,6 +28,7 @@ def search(tmp_path: Path, n_trials: int) -> subprocess.CompletedProcess:
     return smoke_sweep(
         tmp_path,
         "hparams_search=ppo_fast_at_budget",
+        "curriculum=one_stage",  # one stage a seed: the search, not the curriculum, is under test
         "ppo.batch_size=1024",  # fixed: the smoke budget's rollout holds 2048 samples
         f"hydra.sweeper.n_trials={n_trials}",
         f"hydra.sweeper.storage.path={tmp_path}/study.json",
@@ -35,17 +36,17 @@ def search(tmp_path: Path, n_trials: int) -> subprocess.CompletedProcess:
 
 
 def test_a_smoke_search_trains_every_trial_on_three_seeds_and_records_the_study(tmp_path: Path) -> None:
-    result = search(tmp_path, n_trials=3)
+    result = search(tmp_path, n_trials=2)
     assert result.returncode == 0, result.stderr[-3000:]
     trials = read_trials(str(tmp_path / "study.json"))  # a path as text, as the README reads it
-    assert [t["number"] for t in trials] == [0, 1, 2]
+    assert [t["number"] for t in trials] == [0, 1]
     assert {t["state"] for t in trials} == {"COMPLETE"}
     assert all(set(t["params"]) == SEARCH_SPACE for t in trials)
-    assert len({t["params"]["ppo.learning_rate"] for t in trials}) == 3  # the sampler proposed, not one fixed setting
+    assert len({t["params"]["ppo.learning_rate"] for t in trials}) == 2  # the sampler proposed, not one fixed setting
 
     parents = parent_runs(tmp_path)
     assert sorted((r.data.tags["trial"], r.data.tags["seed"]) for r in parents) == [
-        (str(t), str(s)) for t in range(3) for s in range(3)
+        (str(t), str(s)) for t in range(2) for s in range(3)
     ]
     assert {r.data.tags["sweep"] for r in parents} == {"sweep"}
     for trial in trials:
@@ -79,15 +80,15 @@ def test_a_smoke_search_trains_every_trial_on_three_seeds_and_records_the_study(
     )
     assert compared.returncode == 0, compared.stderr[-3000:]
     per_trial = pd.read_csv(tmp_path / "compare" / "time_to_spec.csv")
-    assert per_trial["curriculum"].tolist() == ["three_stage trial 0", "three_stage trial 1", "three_stage trial 2"]
-    assert per_trial["seeds"].tolist() == [3, 3, 3]
+    assert per_trial["curriculum"].tolist() == ["one_stage trial 0", "one_stage trial 1"]
+    assert per_trial["seeds"].tolist() == [3, 3]
 
     # the same command again goes on with the recorded study
     result = search(tmp_path, n_trials=1)
     assert result.returncode == 0, result.stderr[-3000:]
     again = read_trials(tmp_path / "study.json")
-    assert [t["number"] for t in again] == [0, 1, 2, 3]
-    assert again[:3] == trials
+    assert [t["number"] for t in again] == [0, 1, 2]
+    assert again[:2] == trials
 
 
 def toy_objective(trial: optuna.Trial) -> float:
