@@ -54,6 +54,23 @@ def test_every_curriculum_composes_and_validates(composer, curriculum: str) -> N
     assert plan.stages[-1].domain.linear_velocity == (-1.0, 1.0)  # every curriculum ends in Ω3
 
 
+def test_a_curriculums_own_settings_reach_every_stage_and_a_stages_own_win_over_them(composer) -> None:
+    plan = load_plan(
+        composer(
+            "train",
+            [
+                "curriculum=skip_omega2",
+                "+curriculum.ppo.learning_rate=1e-4",
+                "+curriculum.task.observation.clip_position=0.7",
+                "+curriculum.stages.omega3.ppo.learning_rate=5e-5",
+            ],
+        )
+    )
+    assert [s.ppo.learning_rate for s in plan.stages] == [1e-4, 1e-4, 5e-5]
+    assert [s.task.observation.clip_position for s in plan.stages] == [0.7, 0.7, 0.7]
+    assert [s.task.out_of_bounds for s in plan.stages] == ["truncate", "truncate", "terminate"]  # the rest as before
+
+
 def test_paper_ppo_matches_table_one(composer) -> None:
     ppo = load_plan(composer("train", ["ppo=paper"])).stages[0].ppo
     assert (ppo.n_envs, ppo.batch_size, ppo.n_epochs, ppo.learning_rate, ppo.gamma) == (4, 128, 10, 3e-4, 0.99)

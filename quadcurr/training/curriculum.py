@@ -1,8 +1,8 @@
 """A curriculum as Hydra composed it, validated into an ordered list of stages.
 
 A stage is the paper's sub-task: its initialization domain, its task settings (the global
-``task`` with the stage's overrides), its PPO settings (the global ``ppo`` with overrides)
-and its stop criteria (the stage's own, with the chosen ``budget`` on top). Every key of the
+``task``, the curriculum's ``task`` on top, the stage's on top of that), its PPO settings
+(``ppo`` merged the same way) and its stop criteria (the stage's own, with the chosen ``budget`` on top). Every key of the
 composed config is checked here, before anything is written: an unknown one fails by name.
 """
 
@@ -50,7 +50,7 @@ TRAIN_KEYS = {
     "mlflow",
     "objective",
 }
-CURRICULUM_KEYS = {"name", "stages", "warmup"}
+CURRICULUM_KEYS = {"name", "stages", "warmup", "ppo", "task"}
 STAGE_KEYS = {"domain", "task", "ppo", "dynamics", "check_dynamics", "stop", "enabled", "autocurriculum"}
 
 
@@ -120,10 +120,10 @@ class TrainPlan:
         return header_for(stage.task, self.vehicle, stage.ppo.activation, stage.ppo.bounded_mean, self.sim.dt)
 
 
-def _merged(base: Any, override: Any) -> Any:
-    """``override`` on top of ``base``, free of Hydra's struct flag (new keys are allowed
-    here; :func:`build` rejects the unknown ones with their full key)."""
-    plain = [OmegaConf.create(to_plain(c) or {}) for c in (base, override)]
+def _merged(base: Any, *overrides: Any) -> Any:
+    """Each of ``overrides`` on top of ``base`` in turn, free of Hydra's struct flag (new keys
+    are allowed here; :func:`build` rejects the unknown ones with their full key)."""
+    plain = [OmegaConf.create(to_plain(c) or {}) for c in (base, *overrides)]
     return OmegaConf.to_container(OmegaConf.merge(*plain), resolve=True)
 
 
@@ -137,7 +137,7 @@ def load_plan(cfg: DictConfig) -> TrainPlan:
         raise ConfigError("curriculum", "choose one, e.g. curriculum=three_stage")
     reject_unknown(curriculum, CURRICULUM_KEYS, "curriculum")
     budget = build(Budget, cfg.get("budget"), "budget")
-    stages = _load_stages(cfg, curriculum.get("stages") or {}, budget)
+    stages = _load_stages(cfg, curriculum, budget)
     init_from = cfg.get("init_from")
     if init_from is not None:
         _check_init_from(Path(init_from), stages[0])
@@ -155,7 +155,10 @@ def load_plan(cfg: DictConfig) -> TrainPlan:
     return TrainPlan(str(curriculum.name), stages, vehicle, sim, run, evaluation, objective)
 
 
-def _load_stages(cfg: DictConfig, stages_cfg: Any, budget: Budget) -> tuple[Stage, ...]:
+def _load_stages(cfg: DictConfig, curriculum: DictConfig, budget: Budget) -> tuple[Stage, ...]:
+    """The enabled stages, each with the global ``task`` and ``ppo``, the curriculum's on top
+    (settings every stage of it shares) and the stage's own on top of those."""
+    stages_cfg = curriculum.get("stages") or {}
     if len(stages_cfg) == 0:
         raise ConfigError("curriculum.stages", "a curriculum needs at least one stage")
     stages = []
@@ -171,13 +174,13 @@ def _load_stages(cfg: DictConfig, stages_cfg: Any, budget: Budget) -> tuple[Stag
             continue
         if stage_cfg.get("domain") is None:
             raise ConfigError(f"{key}.domain", "every stage needs an initialization domain")
-        task = build(TaskSettings, _merged(cfg.get("task"), stage_cfg.get("task")), f"{key}.task")
+        task = build(TaskSettings, _merged(cfg.get("task"), curriculum.get("task"), stage_cfg.get("task")), f"{key}.task")
         stages.append(
             Stage(
                 name=str(name),
                 domain=build(InitDomain, stage_cfg.domain, f"{key}.domain"),
                 task=task,
-                ppo=build(PPOSettings, _merged(cfg.get("ppo"), stage_cfg.get("ppo")), f"{key}.ppo"),
+                ppo=build(PPOSettings, _merged(cfg.get("ppo"), curriculum.get("ppo"), stage_cfg.get("ppo")), f"{key}.ppo"),
                 stop=build(StopSettings, _merged(stage_cfg.get("stop"), budget.stop), f"{key}.stop"),
                 dynamics=_stage_dynamics(cfg, stage_cfg, key, task.episode_s),
                 auto=_autocurriculum(stage_cfg, key),
