@@ -34,7 +34,7 @@ task:
   reward_scale: 0.01      # the learner sees R/100; ECR is logged unscaled
   observation:
     kind: heading         # target-relative, in the drone's heading frame
-    clip_position: 0.3    # m
+    clip_position: 1.0    # m; at 0.3 far starts cruise in at ~0.5 m/s and settle too late (docs/hover-pin-2026-12-18.md)
   action:
     scale: 0.2            # ±20 % RPM around hover (the paper's stack: ±5 %)
   out_of_bounds: terminate  # as truncations (bootstrapped) PPO learned to leave the region …

@@ -21,11 +21,7 @@ stages:
       # while d < 1 leaving the exploration region truncates (as in the warm-up and Ω1); at d = 1
       # it terminates, as Ω3's task does (docs/auto-curriculum-2026-12-17.md)
       growing_out_of_bounds: truncate
-    ppo:
-      pin_hover: true           # the actor commands exactly hover at rest at the target (training/policy.py)
     task:
       out_of_bounds: terminate  # at d = 1 (Ω3's)
-      observation:
-        clip_position: 1.0      # m; at the global 0.3 far starts cruise in at ~0.5 m/s and settle too late
     stop:
       max_timesteps: 30_000_000  # the whole curriculum's cap

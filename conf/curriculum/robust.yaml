@@ -9,6 +9,10 @@ defaults:
   - /stage@stages.omega3_mismatch50: omega3_velocity
   - /stage@stages.omega3_mismatch100: omega3_velocity
 name: robust
+# as measured (docs/robustness-2026-12-15.md): the unpinned actor and the 0.3 m position clip, the
+# defaults before docs/hover-pin-2026-12-18.md; whether this curriculum gains from them is not measured
+ppo: {pin_hover: false}
+task: {observation: {clip_position: 0.3}}
 stages:
   warmup:
     dynamics: {spread: 0.0}

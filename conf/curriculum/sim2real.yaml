@@ -24,6 +24,10 @@ defaults:
   - /dynamics@stages.lag_memory.check_dynamics.latency_40ms: latency_40ms
   - /dynamics@stages.lag_memory.check_dynamics.noisy_estimate: noisy_estimate
 name: sim2real
+# as measured (docs/robustness-2026-12-17.md): the unpinned actor and the 0.3 m position clip, the
+# defaults before docs/hover-pin-2026-12-18.md; whether this curriculum gains from them is not measured
+ppo: {pin_hover: false}
+task: {observation: {clip_position: 0.3}}
 stages:
   omega3_noisy:
     dynamics:

@@ -13,8 +13,15 @@ stages:
   warmup:
     enabled: ${curriculum.warmup}
   omega2:
-    # Ω2 rarely meets its own check: with the stage's 5 M cap, seed 0 spent all 5 M below the
-    # Ω1 policy it started from, which keep-best then handed on; within 1 M, three seeds of
-    # five improved on their start (docs/speed-2026-12-17.md). 5 M as before:
-    # `curriculum.stages.omega2.stop.max_timesteps=5000000`.
-    stop: {max_timesteps: 1_000_000}
+    # Not in the paper (docs/time-to-spec-2026-12-18.md): Ω2's start domain grows from hover at
+    # the target to the whole of Ω2 by measured success, the rule of `curriculum=auto`
+    # (training/autocurriculum.py), positions and attitudes together. Fixed Ω2 as in the paper:
+    # `'~curriculum.stages.omega2.autocurriculum'`.
+    autocurriculum:
+      step: 0.1           # of the difficulty, after each check of `every` samples at ≥ raise_at
+      every: 100_000
+      phases: [[position, attitude, yaw]]
+      growing_out_of_bounds: truncate  # as in the warm-up and Ω1 while growing; at d = 1 Ω2's own task
+    # growth takes 10 checks at least; the spec check, and so keep-best's choice, starts at
+    # d = 1 only: a cap below ~1.2 M would hand on the policy Ω2 started from
+    stop: {max_timesteps: 3_000_000}
