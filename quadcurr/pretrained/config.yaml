@@ -49,7 +49,7 @@ task:
     observers: null
   observation:
     kind: heading
-    clip_position: 0.3
+    clip_position: 1.0
     position_scale: 1.0
     integral_gain: 0.0
     integral_limit: 0.1
@@ -98,7 +98,7 @@ ppo:
   activation: tanh
   log_std_init: -1.4
   bounded_mean: true
-  pin_hover: false
+  pin_hover: true
   torch_threads: 1
 dynamics:
   name: nominal
@@ -184,7 +184,15 @@ curriculum:
         - 180.0
       task: {}
       stop:
-        max_timesteps: 1000000
+        max_timesteps: 3000000
+      autocurriculum:
+        step: 0.1
+        every: 100000
+        phases:
+        - - position
+          - attitude
+          - yaw
+        growing_out_of_bounds: truncate
     omega3:
       domain:
         position:
