@@ -86,7 +86,7 @@ def test_a_pickle_payload_in_sb3_data_is_never_read(final_zip: Path, tmp_path: P
 def test_a_checkpoint_with_other_networks_is_refused_by_name(final_zip: Path, tmp_path: Path, composer) -> None:
     """ppo=paper trains SB3's stock policy (no tanh on the mean); loading it where the config
     builds a bounded mean must fail, naming the setting, before anything is written."""
-    train(one_stage_smoke(composer, "ppo.bounded_mean=false", "ppo.activation=relu"), tmp_path / "stock")
+    train(one_stage_smoke(composer, "ppo.bounded_mean=false", "ppo.pin_hover=false", "ppo.activation=relu"), tmp_path / "stock")
     stock = tmp_path / "stock" / "1_omega3" / "final.zip"
     with pytest.raises(ConfigError) as info:
         load_plan(one_stage_smoke(composer, f"init_from={stock}"))
