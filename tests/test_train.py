@@ -75,6 +75,7 @@ def test_paper_ppo_matches_table_one(composer) -> None:
     ppo = load_plan(composer("train", ["ppo=paper"])).stages[0].ppo
     assert (ppo.n_envs, ppo.batch_size, ppo.n_epochs, ppo.learning_rate, ppo.gamma) == (4, 128, 10, 3e-4, 0.99)
     assert ppo.actor == ppo.critic == (64, 64) and ppo.activation == "tanh"
+    assert not ppo.bounded_mean and not ppo.pin_hover  # SB3's stock policy, as the paper's (the default pins)
 
 
 def test_smoke_curriculum_leaves_summary_checkpoints_and_mlflow_runs(composer, tmp_path: Path) -> None:
