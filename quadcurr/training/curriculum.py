@@ -2,8 +2,9 @@
 
 A stage is the paper's sub-task: its initialization domain, its task settings (the global
 ``task``, the curriculum's ``task`` on top, the stage's on top of that), its PPO settings
-(``ppo`` merged the same way) and its stop criteria (the stage's own, with the chosen ``budget`` on top). Every key of the
-composed config is checked here, before anything is written: an unknown one fails by name.
+(``ppo`` merged the same way) and its stop criteria (the stage's own, with the chosen
+``budget`` on top). Every key of the composed config is checked here, before anything is
+written: an unknown one fails by name.
 """
 
 from __future__ import annotations
