@@ -130,7 +130,7 @@ class CurriculumRunner:
                 "attempts": s.attempt,
                 "spec_met_at_timesteps": None if s.spec_met_at is None else s.spec_met_at[0],
             }
-            | ({} if s.difficulty is None else {"difficulty": s.difficulty, "difficulty_history": _as_json(s.difficulty_history)})
+            | ({} if s.difficulty is None else {"difficulty": s.difficulty, "difficulty_history": s.difficulty_history})
             for s in state.stages
         ]
         summary = {
@@ -158,7 +158,7 @@ class CurriculumRunner:
             write_atomic(self.run_dir / SUMMARY_FILE, json.dumps(summary, indent=2))
         self.tracker.artifact(parent, self.run_dir / SUMMARY_FILE)
         self.tracker.finish(parent)
-        return summary
+        return json.loads(json.dumps(summary))  # as summary.json holds it (its tuples as lists)
 
     def _evaluate_final(self, policy: Path, parent: str | None, step: int) -> dict[str, Any]:
         """Fly the final policy through the configured scenario; log it to the parent run."""
@@ -192,12 +192,6 @@ class CurriculumRunner:
             "trials": overall["trials"],
             "success_rate": overall["success_rate"],
         }
-
-
-def _as_json(history: list[tuple[int, float, float | None]]) -> list[list[int | float | None]]:
-    """A difficulty history as ``summary.json`` holds it (lists): the summary ``train`` returns
-    is the one on disk."""
-    return [list(entry) for entry in history]
 
 
 def time_to_spec(state: RunState) -> dict[str, float] | None:
