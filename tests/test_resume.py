@@ -10,7 +10,13 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
 from mlflow.tracking import MlflowClient
+from omegaconf import open_dict
+
+from quadcurr.runfiles import CHECKPOINT
+from quadcurr.training import stage as stage_module
+from quadcurr.training.runner import train
 
 STAGE_CAP = 24576
 
@@ -64,7 +70,9 @@ def test_sigkill_then_resume_finishes_without_repeating_work(tmp_path: Path) -> 
     stage1_final = run_dir / "1_omega1" / "final.zip"
     stage1_mtime = stage1_final.stat().st_mtime_ns
     killed_at = before["stages"][1]["timesteps"]
-    assert 0 < killed_at < STAGE_CAP
+    # progress.json may be one save behind the checkpoint (a kill between the two writes: the
+    # test below makes that happen on purpose)
+    assert 0 <= killed_at < STAGE_CAP
 
     second = quadcurr("train", f"resume={run_dir}", cwd=tmp_path)
     output = second.communicate(timeout=240)[0]
@@ -86,6 +94,41 @@ def test_sigkill_then_resume_finishes_without_repeating_work(tmp_path: Path) -> 
     assert child.info.status == "FINISHED"
     steps = [m.step for m in client.get_metric_history(child.info.run_id, "stage_timesteps")]
     assert steps == sorted(steps), "resumed metrics continue the step axis, not restart it"
+
+
+def test_a_kill_between_the_checkpoint_and_progress_json_resumes_at_the_checkpoint(composer, tmp_path: Path, monkeypatch) -> None:
+    """The checkpoint is written first, progress.json after it; a kill in between leaves the
+    record one save behind the learner. The resumed stage must still stop at its cap, counted
+    from the learner's own step, not run one checkpoint interval past it."""
+    overrides = [
+        "curriculum=one_stage",
+        "budget=smoke",
+        f"budget.stop.max_timesteps={STAGE_CAP}",
+        "budget.checkpoint_every=4096",
+        "evaluation.enabled=false",
+        "progress=false",
+        f"mlflow.tracking_uri=sqlite:///{tmp_path}/mlflow.db",
+    ]
+    real_save = stage_module.save_checkpoint
+
+    def killed_after_the_second_checkpoint(model, path, *args) -> None:
+        real_save(model, path, *args)
+        if path.name == CHECKPOINT and model.num_timesteps >= 8192:
+            raise RuntimeError("killed")
+
+    monkeypatch.setattr(stage_module, "save_checkpoint", killed_after_the_second_checkpoint)
+    run_dir = tmp_path / "run"
+    with pytest.raises(RuntimeError, match="killed"):
+        train(composer("train", overrides), run_dir)
+    record = json.loads((run_dir / "progress.json").read_text())["stages"][0]
+    assert 0 < record["timesteps"] < 8192  # behind the checkpoint on disk
+
+    monkeypatch.setattr(stage_module, "save_checkpoint", real_save)
+    cfg = composer("train", overrides)
+    with open_dict(cfg):
+        cfg.resume = str(run_dir)
+    summary = train(cfg, tmp_path / "unused")
+    assert STAGE_CAP <= summary["stages"][0]["timesteps"] < STAGE_CAP + 2048
 
 
 def test_ctrl_c_saves_a_checkpoint_and_says_how_to_resume(tmp_path: Path) -> None:

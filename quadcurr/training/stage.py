@@ -164,6 +164,9 @@ class StageRun:
         self.env = env
         if (self.stage_dir / CHECKPOINT).exists():  # resuming this attempt
             self.model = load_ppo(self.stage_dir / CHECKPOINT, env, stage.ppo, seed, stage.task.observation)
+            # The learner's own count: a kill between the checkpoint and progress.json leaves
+            # the record one save behind, and the cap must count from where the learner is.
+            record.timesteps = self.model.num_timesteps - record.start_timesteps
         else:
             first = self.first_policy
             if first is None:
