@@ -88,13 +88,19 @@ class QuadVecEnv(VecEnv):
         if ended.size:
             elapsed = round(time.time() - self._start_time, 6)
             fresh = self.task.reset(ended)
-            for i in ended:
+            # Per-episode values as Python scalars in one conversion each: early in training
+            # thousands of episodes end per rollout, and this loop is part of every step.
+            terminal = obs[ended]  # a copy: the rows are overwritten by the resets below
+            truncated = result.truncated[ended].tolist()
+            away = result.terms.away[ended].tolist()
+            returns, lengths = self._returns[ended].tolist(), self._lengths[ended].tolist()
+            for j, i in enumerate(ended.tolist()):
                 infos[i] = {
-                    "terminal_observation": obs[i].copy(),
-                    "TimeLimit.truncated": bool(result.truncated[i]) and not bootstrap_here,
-                    "truncated": bool(result.truncated[i]),
-                    "out_of_bounds": bool(result.terms.away[i]),
-                    "episode": {"r": float(self._returns[i]), "l": int(self._lengths[i]), "t": elapsed},
+                    "terminal_observation": terminal[j],
+                    "TimeLimit.truncated": truncated[j] and not bootstrap_here,
+                    "truncated": truncated[j],
+                    "out_of_bounds": away[j],
+                    "episode": {"r": returns[j], "l": lengths[j], "t": elapsed},
                 }
             obs = obs.copy()
             obs[ended] = fresh

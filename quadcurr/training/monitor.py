@@ -53,8 +53,9 @@ class RolloutMonitor(BaseCallback):
             self._bar = tqdm(total=total, initial=done, desc=label, unit="step", unit_scale=True, dynamic_ncols=True)
 
     def _on_step(self) -> bool:
-        for info in self.locals["infos"]:
-            episode = info.get("episode")
+        infos = self.locals["infos"]
+        for i in np.flatnonzero(self.locals["dones"]):  # only an ended episode has statistics
+            episode = infos[i].get("episode")
             if episode is not None:
                 self._returns.append(episode["r"])
                 self._lengths.append(episode["l"])

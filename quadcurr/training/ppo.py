@@ -59,7 +59,13 @@ def _hyperparameters(s: PPOSettings) -> dict[str, Any]:
 
 def new_ppo(env: VecEnv, s: PPOSettings, seed: int) -> PPO:
     """A PPO learner from scratch: separate actor and critic MLPs (paper Table I). With
-    ``s.pin_hover`` its actor commands hover where a drone at rest at the env's target is."""
+    ``s.pin_hover`` its actor commands hover where a drone at rest at the env's target is.
+
+    It turns off PyTorch's argument checks of distributions for the process: they re-check
+    every Gaussian's mean and scale, and every action's log-probability, at each policy
+    call and minibatch — about a tenth of ``ppo=fast``'s loop (``quadcurr bench``) — while
+    the policy's means and scales are finite by construction; the numbers are unchanged."""
+    torch.distributions.Distribution.set_default_validate_args(False)
     policy_kwargs: dict[str, Any] = {
         "net_arch": {"pi": list(s.actor), "vf": list(s.critic)},
         "activation_fn": ACTIVATIONS[s.activation],
