@@ -15,7 +15,7 @@ seed: 0
 min_seconds: 1.0          # time each measurement at least this long
 vector_n_envs: [1, 64, 256, 1024, 4096, 8192]
 agreement_horizon_s: 1.0
-ppo_rollouts: 2           # timed PPO rollouts + updates per preset (after one warm-up)
+ppo_rollouts: 8           # timed PPO rollouts + updates per preset, each followed by a timed ceiling update (medians)
 
 hydra:
   output_subdir: null

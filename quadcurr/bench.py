@@ -1,5 +1,5 @@
 """Throughput of both simulator backends (30 Hz env steps incl. reward and observation) and
-of PPO training (env + learning) per preset; its ceiling is ``training/ceiling.py``."""
+of PPO training (env + learning) per preset against its ceiling (``training/ceiling.py``)."""
 
 from __future__ import annotations
 
@@ -16,6 +16,7 @@ from quadcurr.envs.vec_env import QuadVecEnv
 from quadcurr.sim import SimSettings
 from quadcurr.task.domains import InitDomain
 from quadcurr.task.settings import TaskSettings
+from quadcurr.training.ceiling import UpdateCeiling
 from quadcurr.training.ppo import new_ppo
 from quadcurr.training.settings import PPOSettings
 from quadcurr.vehicle import Vehicle
@@ -61,19 +62,19 @@ def vector_rate(
     return calls * n_envs / elapsed
 
 
-class _CollectionTimer(BaseCallback):
-    """Time SB3 spends collecting rollouts (policy calls, simulator, buffer); the rest of a
-    ``learn`` is the update and its bookkeeping."""
+class _RolloutTimer(BaseCallback):
+    """When each rollout's collection (policy calls, simulator, buffer) started and ended; the
+    rest of a ``learn`` is the update and its bookkeeping."""
 
     def __init__(self) -> None:
         super().__init__()
-        self.seconds, self._started = 0.0, 0.0
+        self.started, self.collected = 0.0, 0.0
 
     def _on_rollout_start(self) -> None:
-        self._started = time.perf_counter()
+        self.started = time.perf_counter()
 
     def _on_rollout_end(self) -> None:
-        self.seconds += time.perf_counter() - self._started
+        self.collected = time.perf_counter()
 
     def _on_step(self) -> bool:
         return True
@@ -87,21 +88,34 @@ def ppo_rate(
     ppo: PPOSettings,
     rollouts: int,
     seed: int,
-) -> tuple[float, float]:
-    """Samples/s of PPO learning on the vector env, and the share of its time spent
-    collecting rollouts: ``rollouts`` rollouts and updates, timed after a first untimed one
-    (torch warm-up, kernel compile)."""
+) -> dict[str, float]:
+    """The PPO loop on the vector env against its ceiling (``training/ceiling.py``), timed in
+    turns: one rollout and update of the loop, then one plain-PyTorch update, ``rollouts``
+    times, after an untimed first of each (torch warm-up, kernel compile). Alternating, both
+    see the same load of a shared machine; the medians keep a burst of it from counting."""
     import torch
 
     torch.set_num_threads(ppo.torch_threads)
     env = QuadVecEnv(ppo.n_envs, vehicle, replace(sim, backend="vector"), task, domain, seed)
     model = new_ppo(env, ppo, seed)
+    ceiling = UpdateCeiling(ppo, env.observation_space.shape[0], seed)
     model.learn(total_timesteps=ppo.rollout_size)
-    timer = _CollectionTimer()
-    start = time.perf_counter()
-    model.learn(total_timesteps=rollouts * ppo.rollout_size, reset_num_timesteps=False, callback=timer)
-    elapsed = time.perf_counter() - start
-    return rollouts * ppo.rollout_size / elapsed, timer.seconds / elapsed
+    timer = _RolloutTimer()
+    loops, shares, updates = [], [], []
+    for _ in range(rollouts):
+        model.learn(total_timesteps=ppo.rollout_size, reset_num_timesteps=False, callback=timer)
+        loop = time.perf_counter() - timer.started
+        loops.append(loop)
+        shares.append((timer.collected - timer.started) / loop)
+        updates.append(ceiling.seconds())
+    loop_rate = ppo.rollout_size / float(np.median(loops))
+    ceiling_rate = ppo.rollout_size / float(np.median(updates))
+    return {
+        "samples_per_s": loop_rate,
+        "update_ceiling_samples_per_s": ceiling_rate,  # the update alone, plain PyTorch, no simulator
+        "fraction_of_ceiling": loop_rate / ceiling_rate,
+        "collection_share": float(np.median(shares)),  # of the loop's time: rollouts (policy calls, simulator, buffer)
+    }
 
 
 def machine() -> dict[str, str | int | None]:

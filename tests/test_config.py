@@ -71,6 +71,14 @@ def test_bench_rejects_unknown_top_level_keys() -> None:
     assert result.returncode == 2 and "invalid config 'foo': unknown key" in result.stderr
 
 
+def test_bench_needs_a_timed_rollout_and_says_so_before_measuring() -> None:
+    result = subprocess.run(
+        [sys.executable, "-m", "quadcurr.cli", "bench", "ppo_rollouts=0"], capture_output=True, text=True, timeout=120
+    )
+    assert result.returncode == 2 and "invalid config 'ppo_rollouts'" in result.stderr
+    assert result.stdout == ""  # nothing was measured
+
+
 def test_wrong_number_of_motors(composer) -> None:
     cfg = composer("bench", ["vehicle.motors=[{x: 0.03, y: 0.0, spin: 1}, {x: -0.03, y: 0.0, spin: -1}]"])
     with pytest.raises(ConfigError, match=r"vehicle\.motors.*4 motors"):

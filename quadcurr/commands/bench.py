@@ -31,7 +31,6 @@ def bench(cfg: DictConfig) -> dict:
     from quadcurr.configtools import build, reject_unknown
     from quadcurr.errors import ConfigError
     from quadcurr.sim.agreement import backend_agreement
-    from quadcurr.training.ceiling import ppo_update_ceiling
     from quadcurr.training.settings import PPOSettings
 
     reject_unknown(cfg, BENCH_KEYS, "")
@@ -42,6 +41,9 @@ def bench(cfg: DictConfig) -> dict:
     if not sizes or min(sizes) < 1:
         raise ConfigError("vector_n_envs", f"needs positive env counts, got {sizes}")
     seconds, seed = float(cfg.min_seconds), int(cfg.seed)
+    rollouts = int(cfg.ppo_rollouts)
+    if rollouts < 1:
+        raise ConfigError("ppo_rollouts", f"needs at least one timed rollout, got {rollouts}")
 
     report: dict = {
         "machine": machine(),
@@ -55,14 +57,7 @@ def bench(cfg: DictConfig) -> dict:
     }
     report["ppo"] = {}
     for name, ppo in presets.items():
-        loop, collecting = ppo_rate(vehicle, sim, task, domain, ppo, int(cfg.ppo_rollouts), seed)
-        ceiling = ppo_update_ceiling(ppo, task.observation.dim, int(cfg.ppo_rollouts), seed)
-        report["ppo"][name] = {
-            "samples_per_s": loop,
-            "update_ceiling_samples_per_s": ceiling,  # the update alone, plain PyTorch, no simulator
-            "fraction_of_ceiling": loop / ceiling,
-            "collection_share": collecting,  # of the loop's time: rollouts (policy calls, simulator, buffer)
-        }
+        report["ppo"][name] = ppo_rate(vehicle, sim, task, domain, ppo, rollouts, seed)
     if {"paper", "fast"} <= set(presets):
         report["ppo"]["fast_vs_paper"] = report["ppo"]["fast"]["samples_per_s"] / report["ppo"]["paper"]["samples_per_s"]
     report["agreement"] = backend_agreement(vehicle, sim, float(cfg.agreement_horizon_s), seed=seed, random_start=domain)

@@ -16,42 +16,49 @@ from quadcurr.training.settings import PPOSettings
 ACTIONS = 4
 
 
-def ppo_update_ceiling(ppo: PPOSettings, obs_dim: int, updates: int, seed: int) -> float:
-    """Samples/s of ``updates`` PPO updates, each over one rollout's worth of samples, after
-    an untimed first one."""
-    torch.manual_seed(seed)
-    torch.set_num_threads(ppo.torch_threads)
-    activation = {"tanh": nn.Tanh, "relu": nn.ReLU}[ppo.activation]
-    # SB3's layer builder, the networks its MlpPolicy has; everything after is plain PyTorch
-    actor = nn.Sequential(*create_mlp(obs_dim, ACTIONS, list(ppo.actor), activation, squash_output=ppo.bounded_mean))
-    critic = nn.Sequential(*create_mlp(obs_dim, 1, list(ppo.critic), activation))
-    log_std = nn.Parameter(torch.full((ACTIONS,), ppo.log_std_init))
-    parameters = [*actor.parameters(), *critic.parameters(), log_std]
-    optimizer = torch.optim.Adam(parameters, lr=ppo.learning_rate, eps=1e-5)  # SB3's eps
-    n = ppo.rollout_size
-    obs, actions = torch.randn(n, obs_dim), torch.randn(n, ACTIONS)
-    old_log_prob, advantages, returns = torch.randn(n), torch.randn(n), torch.randn(n)
+class UpdateCeiling:
+    """One PPO update over one rollout's worth of random samples, in plain PyTorch: built
+    once, then timed as often as asked (``quadcurr bench`` alternates it with the real loop,
+    so both see the same load on a shared machine)."""
 
-    def update() -> None:
+    def __init__(self, ppo: PPOSettings, obs_dim: int, seed: int) -> None:
+        torch.manual_seed(seed)
+        torch.set_num_threads(ppo.torch_threads)
+        self.ppo = ppo
+        activation = {"tanh": nn.Tanh, "relu": nn.ReLU}[ppo.activation]
+        # SB3's layer builder, the networks its MlpPolicy has; everything after is plain PyTorch
+        self.actor = nn.Sequential(*create_mlp(obs_dim, ACTIONS, list(ppo.actor), activation, squash_output=ppo.bounded_mean))
+        self.critic = nn.Sequential(*create_mlp(obs_dim, 1, list(ppo.critic), activation))
+        self.log_std = nn.Parameter(torch.full((ACTIONS,), ppo.log_std_init))
+        self.parameters = [*self.actor.parameters(), *self.critic.parameters(), self.log_std]
+        self.optimizer = torch.optim.Adam(self.parameters, lr=ppo.learning_rate, eps=1e-5)  # SB3's eps
+        n = ppo.rollout_size
+        self.obs, self.actions = torch.randn(n, obs_dim), torch.randn(n, ACTIONS)
+        self.old_log_prob, self.advantages, self.returns = torch.randn(n), torch.randn(n), torch.randn(n)
+        self.update()  # warm-up: allocations, thread pool
+
+    def update(self) -> None:
+        ppo = self.ppo
         for _ in range(ppo.n_epochs):
-            for batch in torch.randperm(n).split(ppo.batch_size):
-                dist = torch.distributions.Normal(actor(obs[batch]), log_std.exp())
-                log_prob = dist.log_prob(actions[batch]).sum(dim=1)
-                adv = advantages[batch]
+            for batch in torch.randperm(ppo.rollout_size).split(ppo.batch_size):
+                # no argument checks, as the loop (training/ppo.py)
+                dist = torch.distributions.Normal(self.actor(self.obs[batch]), self.log_std.exp(), validate_args=False)
+                log_prob = dist.log_prob(self.actions[batch]).sum(dim=1)
+                adv = self.advantages[batch]
                 adv = (adv - adv.mean()) / (adv.std() + 1e-8)
-                ratio = torch.exp(log_prob - old_log_prob[batch])
+                ratio = torch.exp(log_prob - self.old_log_prob[batch])
                 clipped = torch.clamp(ratio, 1 - ppo.clip_range, 1 + ppo.clip_range)
                 policy_loss = -torch.min(adv * ratio, adv * clipped).mean()
-                value_loss = nn.functional.mse_loss(returns[batch], critic(obs[batch]).flatten())
+                value_loss = nn.functional.mse_loss(self.returns[batch], self.critic(self.obs[batch]).flatten())
                 entropy = dist.entropy().sum(dim=1).mean()
                 loss = policy_loss - ppo.ent_coef * entropy + ppo.vf_coef * value_loss
-                optimizer.zero_grad()
+                self.optimizer.zero_grad()
                 loss.backward()
-                nn.utils.clip_grad_norm_(parameters, ppo.max_grad_norm)
-                optimizer.step()
+                nn.utils.clip_grad_norm_(self.parameters, ppo.max_grad_norm)
+                self.optimizer.step()
 
-    update()  # warm-up: allocations, thread pool
-    start = time.perf_counter()
-    for _ in range(updates):
-        update()
-    return updates * n / (time.perf_counter() - start)
+    def seconds(self) -> float:
+        """Wall-clock of one update."""
+        start = time.perf_counter()
+        self.update()
+        return time.perf_counter() - start
