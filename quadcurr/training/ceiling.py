@@ -32,6 +32,8 @@ class UpdateCeiling:
         self.log_std = nn.Parameter(torch.full((ACTIONS,), ppo.log_std_init))
         self.parameters = [*self.actor.parameters(), *self.critic.parameters(), self.log_std]
         self.optimizer = torch.optim.Adam(self.parameters, lr=ppo.learning_rate, eps=1e-5)  # SB3's eps
+        # the hover pin's second actor pass, on what the drone observes at rest (training/policy.py)
+        self.pinned = torch.randn(1, obs_dim) if ppo.pin_hover else None
         n = ppo.rollout_size
         self.obs, self.actions = torch.randn(n, obs_dim), torch.randn(n, ACTIONS)
         self.old_log_prob, self.advantages, self.returns = torch.randn(n), torch.randn(n), torch.randn(n)
@@ -42,7 +44,7 @@ class UpdateCeiling:
         for _ in range(ppo.n_epochs):
             for batch in torch.randperm(ppo.rollout_size).split(ppo.batch_size):
                 # no argument checks, as the loop (training/ppo.py)
-                dist = torch.distributions.Normal(self.actor(self.obs[batch]), self.log_std.exp(), validate_args=False)
+                dist = torch.distributions.Normal(self._mean(self.obs[batch]), self.log_std.exp(), validate_args=False)
                 log_prob = dist.log_prob(self.actions[batch]).sum(dim=1)
                 adv = self.advantages[batch]
                 adv = (adv - adv.mean()) / (adv.std() + 1e-8)
@@ -56,6 +58,13 @@ class UpdateCeiling:
                 loss.backward()
                 nn.utils.clip_grad_norm_(self.parameters, ppo.max_grad_norm)
                 self.optimizer.step()
+
+    def _mean(self, obs: torch.Tensor) -> torch.Tensor:
+        """The actor's mean: tanh(z(o)), or pinned tanh(z(o) − z(o*)), z before the squash."""
+        if self.pinned is None:
+            return self.actor(obs)
+        z = self.actor[:-1]  # create_mlp with squash_output ends in its Tanh
+        return torch.tanh(z(obs) - z(self.pinned))
 
     def seconds(self) -> float:
         """Wall-clock of one update."""
