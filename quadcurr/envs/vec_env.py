@@ -90,7 +90,7 @@ class QuadVecEnv(VecEnv):
             fresh = self.task.reset(ended)
             # Per-episode values as Python scalars in one conversion each: early in training
             # thousands of episodes end per rollout, and this loop is part of every step.
-            terminal = obs[ended]  # a copy: the rows are overwritten by the resets below
+            terminal = obs[ended]  # one copy of the ended rows; each info holds a view of its row
             truncated = result.truncated[ended].tolist()
             away = result.terms.away[ended].tolist()
             returns, lengths = self._returns[ended].tolist(), self._lengths[ended].tolist()
