@@ -147,13 +147,20 @@ def test_bench_reports_the_ppo_loop_against_its_update_ceiling(tmp_path: Path) -
     assert report["machine"]["cores"] >= 1 and report["machine"]["torch"].startswith("2.")
 
 
-def test_ppo_quick_is_fast_with_the_searched_step(composer) -> None:
-    """The preset keeps fast's networks and rollout, so its checkpoints hand on to either."""
-    quick = load_plan(composer("train", ["ppo=quick", "curriculum=skip_omega2"])).stages[-1].ppo
-    fast = load_plan(composer("train", ["curriculum=skip_omega2"])).stages[-1].ppo
-    assert quick.network == fast.network and (quick.n_envs, quick.n_steps, quick.n_epochs) == (
-        fast.n_envs,
-        fast.n_steps,
-        fast.n_epochs,
-    )
-    assert (quick.learning_rate, quick.clip_range, quick.ent_coef) == (9.627577997559938e-4, 0.1257, 2.671044162657764e-3)
+SEARCHED_STEP = (9.627577997559938e-4, 0.1257, 2.671044162657764e-3)  # learning rate, clip, entropy
+PAPER_STEP = (3.0e-4, 0.2, 0.0)
+
+
+@pytest.mark.parametrize(
+    "overrides, step",
+    [
+        ([], SEARCHED_STEP),  # make train
+        (["ppo=paper"], PAPER_STEP),
+        (["curriculum=sim2real"], PAPER_STEP),  # kept as they were measured
+        (["curriculum=robust"], PAPER_STEP),
+    ],
+)
+def test_ppo_fast_takes_the_searched_step_and_the_measured_curricula_keep_theirs(composer, overrides, step) -> None:
+    stages = load_plan(composer("train", overrides)).stages
+    steps = {(s.ppo.learning_rate, s.ppo.clip_range, s.ppo.ent_coef) for s in stages if s.name != "lag_memory"}
+    assert steps == {step}

@@ -9,9 +9,11 @@ defaults:
   - /stage@stages.omega3_mismatch50: omega3_velocity
   - /stage@stages.omega3_mismatch100: omega3_velocity
 name: robust
-# as measured (docs/robustness-2026-12-15.md): the unpinned actor and the 0.3 m position clip, the
-# defaults before docs/hover-pin-2026-12-18.md; whether this curriculum gains from them is not measured
-ppo: {pin_hover: false}
+# as measured (docs/robustness-2026-12-15.md): the unpinned actor, the 0.3 m position clip and PPO's step of
+# the paper (learning rate 3e-4, clip 0.2, no entropy bonus), the defaults before
+# docs/hover-pin-2026-12-18.md and docs/ppo-loop-2026-12-18.md; whether this curriculum gains
+# from today's is not measured
+ppo: {pin_hover: false, learning_rate: 3.0e-4, clip_range: 0.2, ent_coef: 0.0}
 task: {observation: {clip_position: 0.3}}
 stages:
   warmup:
