@@ -81,11 +81,11 @@ ppo:
   n_steps: 64
   batch_size: 8192
   n_epochs: 10
-  learning_rate: 0.0003
+  learning_rate: 0.0009627577997559938
   gamma: 0.99
   gae_lambda: 0.95
-  clip_range: 0.2
-  ent_coef: 0.0
+  clip_range: 0.1257
+  ent_coef: 0.002671044162657764
   vf_coef: 0.5
   max_grad_norm: 0.5
   target_kl: null
