@@ -11,7 +11,7 @@ pin_hover: true         # the actor commands exactly hover at rest at the target
 # A larger step, a tighter clip, a little entropy: the best setting of an Optuna search on
 # curriculum=skip_omega2 (docs/speed-2026-12-15.md, where it was `ppo=quick`). With today's
 # three_stage it takes the median samples to spec from 3.79 M (the paper's 3e-4, 0.2, 0) to
-# 2.47 M (docs/ppo-loop-2026-12-18.md).
+# 2.47 M (docs/searched-step-2026-12-18.md).
 learning_rate: 9.627577997559938e-4
 clip_range: 0.1257
 ent_coef: 2.671044162657764e-3
