@@ -244,7 +244,8 @@ def test_plateau_stops_a_stage_early(composer, tmp_path: Path) -> None:
 
 
 def test_short_real_training_raises_the_ecr(composer, tmp_path: Path) -> None:
-    """Ω1 on the vector simulator, 200k steps of ppo=fast: far above the untrained policy."""
+    """Ω1 from scratch on the vector simulator, one attempt of 300k steps of ppo=fast: far
+    above the untrained policy (with the searched step the ECR passes 1500 at ~230k)."""
     cfg = composer(
         "train",
         [
@@ -254,7 +255,8 @@ def test_short_real_training_raises_the_ecr(composer, tmp_path: Path) -> None:
             "progress=false",
             "mlflow.enabled=false",
             "evaluation.enabled=false",
-            "curriculum.stages.omega1.stop.max_timesteps=200000",
+            "curriculum.stages.omega1.stop.max_timesteps=300000",
+            "curriculum.stages.omega1.stop.attempts=1",
             "budget.checkpoint_every=1000000",
         ],
     )
