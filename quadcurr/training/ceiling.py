@@ -34,6 +34,7 @@ class UpdateCeiling:
         self.optimizer = torch.optim.Adam(self.parameters, lr=ppo.learning_rate, eps=1e-5)  # SB3's eps
         # the hover pin's second actor pass, on what the drone observes at rest (training/policy.py)
         self.pinned = torch.randn(1, obs_dim) if ppo.pin_hover else None
+        self.pre_squash = self.actor[:-1]  # z: create_mlp with squash_output ends in its Tanh (shares the layers)
         n = ppo.rollout_size
         self.obs, self.actions = torch.randn(n, obs_dim), torch.randn(n, ACTIONS)
         self.old_log_prob, self.advantages, self.returns = torch.randn(n), torch.randn(n), torch.randn(n)
@@ -63,8 +64,7 @@ class UpdateCeiling:
         """The actor's mean: tanh(z(o)), or pinned tanh(z(o) − z(o*)), z before the squash."""
         if self.pinned is None:
             return self.actor(obs)
-        z = self.actor[:-1]  # create_mlp with squash_output ends in its Tanh
-        return torch.tanh(z(obs) - z(self.pinned))
+        return torch.tanh(self.pre_squash(obs) - self.pre_squash(self.pinned))
 
     def seconds(self) -> float:
         """Wall-clock of one update."""
