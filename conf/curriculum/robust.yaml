@@ -2,6 +2,7 @@
 # mismatch of `dynamics`, widened stage by stage (spread 0.25 → 0.5 → 1). Needs a policy with
 # memory (task.observation.integral_gain, previous_action) to remove constant offsets.
 defaults:
+  - /earlier_defaults@_here_: 2026-12-17  # the settings it was measured with
   - /stage@stages.warmup: warmup_hover
   - /stage@stages.omega1: omega1_hover
   - /stage@stages.omega3: omega3_velocity
@@ -9,12 +10,6 @@ defaults:
   - /stage@stages.omega3_mismatch50: omega3_velocity
   - /stage@stages.omega3_mismatch100: omega3_velocity
 name: robust
-# as measured (docs/robustness-2026-12-15.md): the unpinned actor, the 0.3 m position clip and PPO's step of
-# the paper (learning rate 3e-4, clip 0.2, no entropy bonus), the defaults before
-# docs/hover-pin-2026-12-18.md and docs/ppo-loop-2026-12-18.md; whether this curriculum gains
-# from today's is not measured
-ppo: {pin_hover: false, learning_rate: 3.0e-4, clip_range: 0.2, ent_coef: 0.0}
-task: {observation: {clip_position: 0.3}}
 stages:
   warmup:
     dynamics: {spread: 0.0}

@@ -11,6 +11,7 @@
 # the noise check fell as they were). The observers and the filter stay on in the deployed
 # policy and its export. Not in training: the constant force and the target shift against it.
 defaults:
+  - /earlier_defaults@_here_: 2026-12-17  # the settings it was measured with
   - /stage@stages.warmup: warmup_hover
   - /stage@stages.omega1: omega1_hover
   - /stage@stages.omega2: omega2_pose
@@ -24,12 +25,6 @@ defaults:
   - /dynamics@stages.lag_memory.check_dynamics.latency_40ms: latency_40ms
   - /dynamics@stages.lag_memory.check_dynamics.noisy_estimate: noisy_estimate
 name: sim2real
-# as measured (docs/robustness-2026-12-17.md): the unpinned actor, the 0.3 m position clip and PPO's step of
-# the paper (learning rate 3e-4, clip 0.2, no entropy bonus), the defaults before
-# docs/hover-pin-2026-12-18.md and docs/ppo-loop-2026-12-18.md; whether this curriculum gains
-# from today's is not measured
-ppo: {pin_hover: false, learning_rate: 3.0e-4, clip_range: 0.2, ent_coef: 0.0}
-task: {observation: {clip_position: 0.3}}
 stages:
   omega3_noisy:
     dynamics:
