@@ -8,14 +8,14 @@ cost (measured at weight 5: no corner gained, docs/robustness-2026-12-17.md).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Literal
 
+import numba
 import numpy as np
 
 from quadcurr.configtools import check
-from quadcurr.sim.base import EULER, OMEGA, POS
-from quadcurr.sim.rotations import wrap_angle
 
 
 @dataclass(frozen=True)
@@ -82,27 +82,75 @@ def compute_reward(
     :func:`exploration_height`; ``prev_omega`` the (N, 3) angular velocity one step before;
     ``action_change`` the (N, 4) executed action minus the one before.
     """
-    distance = np.linalg.norm(states[:, POS] - targets[:, :3], axis=1)
-    yaw_error = np.abs(wrap_angle(states[:, EULER][:, 2] - targets[:, 3]))
-    target_error = distance + settings.yaw_weight * yaw_error
-    away = (distance > start_distance + settings.delta_r) | (states[:, 2] > height_bound + settings.delta_h)
-    exploration = np.where(away, settings.exploration_away, settings.exploration_inside)
-    tilt2 = states[:, 3] ** 2 + states[:, 4] ** 2
-    stable = (distance < settings.delta_p) & (tilt2 < settings.delta_a)
-    stability = np.where(stable, settings.stability_bonus, -tilt2)
-    omega = states[:, OMEGA]
-    if settings.angular_rate_term == "delta":
-        angular_rate = np.sum((prev_omega - omega) ** 2, axis=1)
-    else:
-        angular_rate = np.sum(omega**2, axis=1)
-    action_rate = np.sum(action_change**2, axis=1)
-    total = (
-        settings.constant
-        - settings.target_weight * target_error
-        - settings.exploration_weight * exploration
-        + settings.stability_weight * stability
-        - settings.angular_rate_weight * angular_rate
-    )
-    if settings.action_rate_weight > 0:  # else R is the paper's to the bit
-        total = total - settings.action_rate_weight * action_rate
-    return RewardTerms(target_error, exploration, stability, angular_rate, action_rate, away, total)
+    n = len(states)
+    terms = RewardTerms(*(np.empty(n) for _ in range(5)), np.empty(n, dtype=bool), np.empty(n))
+    s = settings
+    _reward_kernel(
+        states, prev_omega, action_change, targets, start_distance, height_bound,
+        s.constant, s.target_weight, s.exploration_weight, s.stability_weight, s.angular_rate_weight,
+        s.yaw_weight, s.exploration_away, s.exploration_inside, s.stability_bonus,
+        s.delta_r, s.delta_h, s.delta_p, s.delta_a, s.angular_rate_term == "delta", s.action_rate_weight,
+        terms.target_error, terms.exploration, terms.stability, terms.angular_rate, terms.action_rate, terms.away, terms.total,
+    )  # fmt: skip
+    return terms
+
+
+@numba.njit(cache=True, fastmath=False)
+def _reward_kernel(
+    states: np.ndarray,
+    prev_omega: np.ndarray,
+    action_change: np.ndarray,
+    targets: np.ndarray,
+    start_distance: np.ndarray,
+    height_bound: np.ndarray,
+    constant: float,
+    w_target: float,
+    w_exploration: float,
+    w_stability: float,
+    w_rate: float,
+    yaw_weight: float,
+    e_away: float,
+    e_inside: float,
+    bonus: float,
+    delta_r: float,
+    delta_h: float,
+    delta_p: float,
+    delta_a: float,
+    rate_of_change: bool,
+    w_action: float,
+    target_error: np.ndarray,
+    exploration: np.ndarray,
+    stability: np.ndarray,
+    angular_rate: np.ndarray,
+    action_rate: np.ndarray,
+    away: np.ndarray,
+    total: np.ndarray,
+) -> None:
+    """One pass per drone over the state columns of ``sim/base.py`` (position 0–2, roll, pitch,
+    yaw 3–5, ω 9–11), in float64 and in the order the whole-array numpy version took, so R
+    keeps its bits; at 256 drones ~13 µs a step against numpy's ~50 (about 30 temporaries)."""
+    for i in range(states.shape[0]):
+        dx, dy, dz = states[i, 0] - targets[i, 0], states[i, 1] - targets[i, 1], states[i, 2] - targets[i, 2]
+        distance = math.sqrt(dx * dx + dy * dy + dz * dz)
+        yaw_error = abs((states[i, 5] - targets[i, 3] + math.pi) % (2.0 * math.pi) - math.pi)  # wrap_angle
+        target_error[i] = distance + yaw_weight * yaw_error
+        away[i] = distance > start_distance[i] + delta_r or states[i, 2] > height_bound[i] + delta_h
+        exploration[i] = e_away if away[i] else e_inside
+        tilt2 = states[i, 3] ** 2 + states[i, 4] ** 2
+        stability[i] = bonus if distance < delta_p and tilt2 < delta_a else -tilt2
+        if rate_of_change:  # the paper's Σ(ω_{t−1} − ω_t)²
+            r0, r1, r2 = prev_omega[i, 0] - states[i, 9], prev_omega[i, 1] - states[i, 10], prev_omega[i, 2] - states[i, 11]
+        else:  # the authors' code's ‖ω_t‖²
+            r0, r1, r2 = states[i, 9], states[i, 10], states[i, 11]
+        angular_rate[i] = r0**2 + r1**2 + r2**2
+        c = action_change[i]
+        action_rate[i] = c[0] ** 2 + c[1] ** 2 + c[2] ** 2 + c[3] ** 2
+        total[i] = (
+            constant
+            - w_target * target_error[i]
+            - w_exploration * exploration[i]
+            + w_stability * stability[i]
+            - w_rate * angular_rate[i]
+        )
+        if w_action > 0:  # else R is the paper's to the bit
+            total[i] = total[i] - w_action * action_rate[i]

@@ -44,15 +44,16 @@ class UpdateCeiling:
         ppo = self.ppo
         for _ in range(ppo.n_epochs):
             for batch in torch.randperm(ppo.rollout_size).split(ppo.batch_size):
+                obs = self.obs[batch]  # gathered once for both networks, as SB3's buffer does
                 # no argument checks, as the loop (training/ppo.py)
-                dist = torch.distributions.Normal(self._mean(self.obs[batch]), self.log_std.exp(), validate_args=False)
+                dist = torch.distributions.Normal(self._mean(obs), self.log_std.exp(), validate_args=False)
                 log_prob = dist.log_prob(self.actions[batch]).sum(dim=1)
                 adv = self.advantages[batch]
                 adv = (adv - adv.mean()) / (adv.std() + 1e-8)
                 ratio = torch.exp(log_prob - self.old_log_prob[batch])
                 clipped = torch.clamp(ratio, 1 - ppo.clip_range, 1 + ppo.clip_range)
                 policy_loss = -torch.min(adv * ratio, adv * clipped).mean()
-                value_loss = nn.functional.mse_loss(self.returns[batch], self.critic(self.obs[batch]).flatten())
+                value_loss = nn.functional.mse_loss(self.returns[batch], self.critic(obs).flatten())
                 entropy = dist.entropy().sum(dim=1).mean()
                 loss = policy_loss - ppo.ent_coef * entropy + ppo.vf_coef * value_loss
                 self.optimizer.zero_grad()
