@@ -152,15 +152,16 @@ PAPER_STEP = (3.0e-4, 0.2, 0.0)
 
 
 @pytest.mark.parametrize(
-    "overrides, step",
+    "overrides, step, rollout",
     [
-        ([], SEARCHED_STEP),  # make train
-        (["ppo=paper"], PAPER_STEP),
-        (["curriculum=sim2real"], PAPER_STEP),  # kept as they were measured
-        (["curriculum=robust"], PAPER_STEP),
+        ([], SEARCHED_STEP, (512, 32)),  # make train
+        (["ppo=paper"], PAPER_STEP, (4, 2048)),
+        (["curriculum=sim2real"], PAPER_STEP, (256, 64)),  # kept as they were measured
+        (["curriculum=robust"], PAPER_STEP, (256, 64)),
     ],
 )
-def test_ppo_fast_takes_the_searched_step_and_the_measured_curricula_keep_theirs(composer, overrides, step) -> None:
+def test_ppo_fast_takes_the_searched_step_and_wide_rollouts_and_the_measured_curricula_keep_theirs(composer, overrides, step, rollout) -> None:
     stages = load_plan(composer("train", overrides)).stages
     steps = {(s.ppo.learning_rate, s.ppo.clip_range, s.ppo.ent_coef) for s in stages if s.name != "lag_memory"}
     assert steps == {step}
+    assert {(s.ppo.n_envs, s.ppo.n_steps) for s in stages} == {rollout}  # drones × steps per rollout

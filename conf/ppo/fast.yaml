@@ -2,8 +2,11 @@
 defaults:
   - paper
   - _self_
-n_envs: 256
-n_steps: 64
+# 512 drones × 32 steps: the same 16 384-sample rollout in half the policy calls (collection
+# 0.16 of the loop, not 0.21; docs/wide-rollouts-2026-12-18.md); with the step below it learns
+# as fast as 256 × 64 (median 2.48 M samples to spec over five seeds, max 4.05 M against 5.62 M).
+n_envs: 512
+n_steps: 32
 batch_size: 8192
 bounded_mean: true      # tanh on the action mean (quadcurr/training/policy.py)
 pin_hover: true         # the actor commands exactly hover at rest at the target, whatever its weights
