@@ -77,8 +77,8 @@ task:
     angular_rate_term: delta
     action_rate_weight: 0.0
 ppo:
-  n_envs: 256
-  n_steps: 64
+  n_envs: 512
+  n_steps: 32
   batch_size: 8192
   n_epochs: 10
   learning_rate: 0.0009627577997559938
