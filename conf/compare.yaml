@@ -12,4 +12,4 @@ hydra:
   job:
     chdir: false
   run:
-    dir: runs/compare/${now:%Y-%m-%d_%H-%M-%S}
+    dir: runs/compare/${now:%Y-%m-%d_%H-%M-%S-%f}

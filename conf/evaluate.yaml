@@ -22,7 +22,7 @@ hydra:
   job:
     chdir: false
   run:
-    dir: runs/evaluate/${now:%Y-%m-%d_%H-%M-%S}_${scenario.name}_${controller.name}
+    dir: runs/evaluate/${now:%Y-%m-%d_%H-%M-%S-%f}_${scenario.name}_${controller.name}
   sweep:
-    dir: runs/evaluate_sweeps/${now:%Y-%m-%d_%H-%M-%S}
+    dir: runs/evaluate_sweeps/${now:%Y-%m-%d_%H-%M-%S-%f}
     subdir: ${hydra.job.num}_${scenario.name}_${controller.name}

@@ -10,7 +10,7 @@ policy: null                # policy.npz, a stage checkpoint .zip or a train run
 observers: null             # {} or settings as controller=ppo_observed's: export the policy with that motor
                             # correction after it (for a policy trained without task.action.observers)
 format: c                   # c (quadcurr_policy.h/.c for the firmware) | onnx
-out: runs/export/${now:%Y-%m-%d_%H-%M-%S}_${format}
+out: runs/export/${now:%Y-%m-%d_%H-%M-%S-%f}_${format}
 overwrite: false            # replace an earlier export at `out`
 verify: true                # fly 10 000 random inputs through the export and the policy; stop on a mismatch
 seed: 0                     # of those inputs

@@ -48,7 +48,7 @@ hydra:
   job:
     chdir: false
   run:
-    dir: runs/train/${now:%Y-%m-%d_%H-%M-%S}_${curriculum.name}_seed${seed}
+    dir: runs/train/${now:%Y-%m-%d_%H-%M-%S-%f}_${curriculum.name}_seed${seed}
   sweep:
-    dir: runs/sweeps/${now:%Y-%m-%d_%H-%M-%S}
+    dir: runs/sweeps/${now:%Y-%m-%d_%H-%M-%S-%f}
     subdir: ${hydra.job.num}_${curriculum.name}_seed${seed}

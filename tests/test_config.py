@@ -165,3 +165,14 @@ def test_ppo_fast_takes_the_searched_step_and_wide_rollouts_and_the_measured_cur
     steps = {(s.ppo.learning_rate, s.ppo.clip_range, s.ppo.ent_coef) for s in stages if s.name != "lag_memory"}
     assert steps == {step}
     assert {(s.ppo.n_envs, s.ppo.n_steps) for s in stages} == {rollout}  # drones × steps per rollout
+
+
+@pytest.mark.parametrize("config_name", ["train", "evaluate", "compare"])
+def test_runs_started_within_the_same_second_get_folders_of_their_own(composer, config_name) -> None:
+    """Output folders are named to the microsecond: two evaluations launched together (a script,
+    a shell loop) once wrote into one folder, each overwriting the other's trials."""
+    from hydra import compose
+    from omegaconf import OmegaConf
+
+    folders = [OmegaConf.select(compose(config_name, return_hydra_config=True), "hydra.run.dir") for _ in range(2)]
+    assert folders[0] != folders[1], folders
