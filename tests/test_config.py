@@ -160,7 +160,9 @@ PAPER_STEP = (3.0e-4, 0.2, 0.0)
         (["curriculum=robust"], PAPER_STEP, (256, 64)),
     ],
 )
-def test_ppo_fast_takes_the_searched_step_and_wide_rollouts_and_the_measured_curricula_keep_theirs(composer, overrides, step, rollout) -> None:
+def test_ppo_fast_takes_the_searched_step_and_wide_rollouts_and_the_measured_curricula_keep_theirs(
+    composer, overrides, step, rollout
+) -> None:
     stages = load_plan(composer("train", overrides)).stages
     steps = {(s.ppo.learning_rate, s.ppo.clip_range, s.ppo.ent_coef) for s in stages if s.name != "lag_memory"}
     assert steps == {step}
