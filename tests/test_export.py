@@ -228,13 +228,14 @@ def test_exported_controller_needs_an_export_directory(tmp_path: Path) -> None:
 def test_cli_exports_a_policy_with_a_motor_correction_and_it_flies_as_ppo_observed(tmp_path: Path) -> None:
     """``observers=`` exports what ``controller=ppo_observed`` flies: with 10 % less thrust
     (where the shipped policy alone meets the spec in no trial) the compiled C gives the same
-    trials, and the manifest states the correction."""
+    trials, and the manifest states the correction. 60 trials: 12 could not tell a policy at
+    90 % from one at 83 % (the shipped policy: 91–93 % over 60, 100 and 300 trials)."""
     result = cli(tmp_path, "export", "format=c", "out=exported", "observers={horizontal_stiffness:8}")
     assert result.returncode == 0, result.stderr
     manifest = json.loads((tmp_path / "exported" / "export.json").read_text())
     assert manifest["contract"]["observers"]["horizontal_stiffness"] == 8
     assert manifest["contract"]["rpm_min"] == 0 and "observers" in manifest["contract"]["memory"]
-    common = ["progress=false", "mlflow.enabled=false", "trials=12", "backend=vector", "dynamics=weak_motors"]
+    common = ["progress=false", "mlflow.enabled=false", "trials=60", "backend=vector", "dynamics=weak_motors"]
     results = {}
     for name, overrides in {
         "observed": ["controller=ppo_observed", "controller.horizontal_stiffness=8"],
