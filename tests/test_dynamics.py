@@ -29,18 +29,18 @@ from quadcurr.task.observation import LiftModel, ObservationSettings, PolicyMemo
 from quadcurr.task.observers import MotorCorrection, ObserverSettings
 from quadcurr.task.settings import TaskSettings
 from quadcurr.training.curriculum import load_plan
-from quadcurr.vehicle import Vehicle
+from quadcurr.vehicle import Vehicle, load_vehicle
 
 NEAR = InitDomain(position=PositionRegion("cylinder", (0.0, 0.0, 1.0), radius=0.3, height=0.3), yaw_deg=(-180, 180))
 
 
-def crazyflie(composer, *overrides: str):
-    return load_dynamics(composer("train", ["dynamics=crazyflie", *overrides]).dynamics, "dynamics")
+def stress(composer, *overrides: str):
+    return load_dynamics(composer("train", ["dynamics=stress", *overrides]).dynamics, "dynamics")
 
 
 def test_draws_stay_inside_their_ranges_and_follow_the_seed(composer) -> None:
-    ranges = crazyflie(composer)
-    p = ranges.sample(np.random.default_rng(0), 5000, 240)
+    ranges = stress(composer)
+    p = ranges.sample(np.random.default_rng(0), 5000, 240, load_vehicle())
     ratio = p.torque_scale / p.thrust_scale  # the drone's torque-to-thrust draw, the same for its four motors
     np.testing.assert_allclose(ratio, np.repeat(ratio[:, :1], 4, axis=1), rtol=1e-12)
     for name, values in [
@@ -57,36 +57,36 @@ def test_draws_stay_inside_their_ranges_and_follow_the_seed(composer) -> None:
         assert values.max() - values.min() > 0.9 * (hi - lo), f"{name} does not span its range"
     assert p.latency_steps.min() == 0 and p.latency_steps.max() == round(0.04 * 240)
     assert len(np.unique(p.thrust_scale[:, 0] - p.thrust_scale[:, 1])) > 1000, "every motor draws its own"
-    again = ranges.sample(np.random.default_rng(0), 5000, 240)
+    again = ranges.sample(np.random.default_rng(0), 5000, 240, load_vehicle())
     np.testing.assert_array_equal(p.thrust_scale, again.thrust_scale)
 
 
 def test_spread_shrinks_every_range_towards_the_model(composer) -> None:
-    half = crazyflie(composer, "dynamics.spread=0.5")
+    half = stress(composer, "dynamics.spread=0.5")
     assert half.effective("mass_scale") == pytest.approx((0.95, 1.1)) and half.effective("latency_s") == pytest.approx(
         (0.0, 0.02)
     )
     assert half.noise.attitude_rad == pytest.approx(0.01)
-    assert crazyflie(composer, "dynamics.spread=0").is_nominal
+    assert stress(composer, "dynamics.spread=0").is_nominal
 
 
 def test_a_single_number_fixes_a_value(composer) -> None:
-    ranges = crazyflie(composer, "dynamics.thrust_scale=0.9", "dynamics.latency_s=0.02")
+    ranges = stress(composer, "dynamics.thrust_scale=0.9", "dynamics.latency_s=0.02")
     assert ranges.thrust_scale == (0.9, 0.9) and ranges.latency_s == (0.02, 0.02)
-    assert set(ranges.sample(np.random.default_rng(1), 10, 240).latency_steps) == {5}
+    assert set(ranges.sample(np.random.default_rng(1), 10, 240, load_vehicle()).latency_steps) == {5}
 
 
 def test_a_nominal_share_of_the_drones_flies_the_model_itself(composer) -> None:
-    ranges = crazyflie(composer)
-    shared = crazyflie(composer, "dynamics.nominal_share=0.3")
-    p = shared.sample(np.random.default_rng(0), 5000, 240)
+    ranges = stress(composer)
+    shared = stress(composer, "dynamics.nominal_share=0.3")
+    p = shared.sample(np.random.default_rng(0), 5000, 240, load_vehicle())
     at_model = (p.motor_tau_up_s == 0) & (p.latency_steps == 0)
     assert 0.27 < at_model.mean() < 0.33
-    nominal = Perturbation.nominal(int(at_model.sum()))
+    nominal = Perturbation.nominal(int(at_model.sum()), load_vehicle())
     for name in ("mass_scale", "inertia_scale", "thrust_scale", "torque_scale", "motor_tau_down_s", "external_force_N"):
         np.testing.assert_array_equal(getattr(p, name)[at_model], getattr(nominal, name), err_msg=name)
     # The others are the draws without a share, drone for drone (the share draws after them).
-    plain = ranges.sample(np.random.default_rng(0), 5000, 240)
+    plain = ranges.sample(np.random.default_rng(0), 5000, 240, load_vehicle())
     np.testing.assert_array_equal(p.thrust_scale[~at_model], plain.thrust_scale[~at_model])
     np.testing.assert_array_equal(p.latency_steps[~at_model], plain.latency_steps[~at_model])
 
@@ -107,7 +107,7 @@ def test_a_nominal_share_of_the_drones_flies_the_model_itself(composer) -> None:
 )
 def test_bad_dynamics_fail_before_training_naming_the_key(composer, override: str, key: str) -> None:
     with pytest.raises(ConfigError) as info:
-        load_plan(composer("train", ["dynamics=crazyflie", override]))
+        load_plan(composer("train", ["dynamics=stress", override]))
     assert info.value.key == key
 
 
@@ -117,11 +117,11 @@ def task_env(vehicle: Vehicle, dynamics, observation: ObservationSettings | None
 
 
 def test_every_episode_draws_its_own_perturbation(composer, vehicle: Vehicle) -> None:
-    env = task_env(vehicle, crazyflie(composer))
+    env = task_env(vehicle, stress(composer))
     env.reset()
     first = env.task.sim._mass.copy()
     assert len(np.unique(first)) == 16
-    lo, hi = crazyflie(composer).mass_scale
+    lo, hi = stress(composer).mass_scale
     assert np.all((first >= vehicle.mass * lo) & (first <= vehicle.mass * hi))
     env.task.reset(np.array([3]))
     second = env.task.sim._mass
@@ -143,14 +143,14 @@ def test_nominal_dynamics_draw_nothing(composer, vehicle: Vehicle) -> None:
 def test_noise_reaches_the_observation_only(composer, vehicle: Vehicle) -> None:
     """With noise alone, the flight and its reward are the noise-free ones; only what the
     policy observes differs, by about the configured standard deviation."""
-    noisy = crazyflie(
+    noisy = stress(
         composer,
         "dynamics.mass_scale=1",
         "dynamics.inertia_scale=1",
         "dynamics.thrust_scale=1",
         "dynamics.torque_scale=1",
-        "dynamics.motor_tau_up_s=0",
-        "dynamics.motor_tau_down_s=0",
+        "dynamics.motor_tau_up_s=null",
+        "dynamics.motor_tau_down_s=null",
         "dynamics.latency_s=0",
         "dynamics.external_force_N=0",
     )
@@ -319,16 +319,16 @@ def test_the_deployed_policy_remembers_exactly_as_in_training(vehicle: Vehicle) 
 
 
 def test_mismatch_draws_are_per_flight_and_reproducible(composer) -> None:
-    ranges = crazyflie(composer)
-    a, b = draw_mismatch(ranges, 12, 7, 240), draw_mismatch(ranges, 12, 7, 240)
+    ranges = stress(composer)
+    a, b = draw_mismatch(ranges, 12, 7, 240, load_vehicle()), draw_mismatch(ranges, 12, 7, 240, load_vehicle())
     assert a is not None and b is not None
     np.testing.assert_array_equal(a.perturbation.thrust_scale, b.perturbation.thrust_scale)
     np.testing.assert_array_equal(a.observation_noise(5), b.observation_noise(5))
     part = a.subset(np.array([4, 5]))
     np.testing.assert_array_equal(part.observation_noise(5), a.observation_noise(5)[4:6])  # batching changes nothing
-    other = draw_mismatch(ranges, 12, 8, 240)
+    other = draw_mismatch(ranges, 12, 8, 240, load_vehicle())
     assert not np.array_equal(a.perturbation.thrust_scale, other.perturbation.thrust_scale)
-    assert draw_mismatch(load_dynamics(composer("train").dynamics, "dynamics"), 12, 7, 240) is None
+    assert draw_mismatch(load_dynamics(composer("train").dynamics, "dynamics"), 12, 7, 240, load_vehicle()) is None
 
 
 def evaluate_cli(tmp_path: Path, *overrides: str):
@@ -340,8 +340,8 @@ def test_scenario_mismatch_reports_success_per_perturbation_bin(tmp_path: Path) 
     assert result.returncode == 0, result.stderr
     metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
     rows = pd.read_csv(tmp_path / "out" / "trials.csv")
-    assert metrics["scenario"] == "mismatch" and metrics["dynamics"]["name"] == "crazyflie"
-    assert len(rows) == 12 and rows["mass_scale"].between(0.9, 1.2).all() and rows["latency_ms"].between(0, 40).all()
+    assert metrics["scenario"] == "mismatch" and metrics["dynamics"]["name"] == "realistic"
+    assert len(rows) == 12 and rows["mass_scale"].between(0.9, 1.1).all() and rows["latency_ms"].between(0, 20).all()
     for name, bins in metrics["perturbations"].items():
         assert sum(b["trials"] for b in bins) == 12, name
         counted = [(rows[name] >= b["from"]) & (rows[name] <= b["to"]) for b in bins]
@@ -374,7 +374,7 @@ def test_the_integral_holds_outside_its_zone() -> None:
 def test_trainings_final_evaluation_under_mismatch_draws_its_held_out_ranges(composer) -> None:
     plan = load_plan(composer("train", ["scenario@evaluation.scenario=mismatch"]))
     assert plan.evaluation is not None and plan.evaluation.dynamics is not None
-    assert plan.evaluation.dynamics.name == "crazyflie"
+    assert plan.evaluation.dynamics.name == "realistic"
     assert load_plan(composer("train")).evaluation.dynamics is None  # robust: the model
 
 
@@ -417,7 +417,7 @@ def test_the_deployed_policy_corrects_its_rpms_exactly_as_in_training(composer, 
         step = env.task.step(actions)
         trained.append(step.rpm)
         obs = step.obs
-    mismatch = draw_mismatch(ranges, 8, 0, 240)
+    mismatch = draw_mismatch(ranges, 8, 0, 240, load_vehicle())
     flights = fly(
         make_simulator(vehicle, SimSettings(), 8), policy, starts, np.tile([0.0, 0.0, 1.0, 0.0], (8, 1)), 40, mismatch=mismatch
     )

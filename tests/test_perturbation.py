@@ -12,7 +12,7 @@ from quadcurr.sim import SimSettings, make_simulator
 from quadcurr.sim.agreement import backend_agreement
 from quadcurr.sim.perturbation import Perturbation
 from quadcurr.task.domains import InitDomain, PositionRegion
-from quadcurr.vehicle import Vehicle
+from quadcurr.vehicle import Vehicle, load_vehicle
 
 EVERYTHING = Perturbation(
     mass_scale=np.array([1.2]),
@@ -59,7 +59,7 @@ def expected_climb_rate(vehicle: Vehicle, p: Perturbation, command: float, lag_a
                 speed = speed + (1 - np.exp(-NO_DAMPING.dt / tau)) * (command - speed)
         else:
             speed = received if tau == 0 else speed + (1 - np.exp(-dt / tau)) * (received - speed)
-        thrust = vehicle.kf * speed**2 * p.thrust_scale[0].sum()
+        thrust = float(vehicle.thrust.thrust(speed)) * p.thrust_scale[0].sum()
         vz += dt * ((thrust + p.external_force_N[0, 2]) / mass - vehicle.gravity)
     return vz
 
@@ -79,7 +79,7 @@ def climb(vehicle: Vehicle, backend: str, p: Perturbation, command: float) -> tu
 @pytest.mark.parametrize("backend", ["vector", "pybullet"])
 def test_motor_lag_runs_at_the_physics_rate_and_latency_to_the_step(vehicle: Vehicle, backend: str) -> None:
     lagged = dataclasses.replace(
-        Perturbation.nominal(1),
+        Perturbation.nominal(1, load_vehicle()),
         mass_scale=np.array([1.1]),
         thrust_scale=np.array([[1.1, 0.95, 1.1, 0.95]]),  # no roll or pitch torque: it stays level
         motor_tau_up_s=np.array([0.04]),
@@ -110,9 +110,11 @@ def test_motor_lag_runs_at_the_physics_rate_and_latency_to_the_step(vehicle: Veh
 
 def test_the_yaw_torque_of_each_motor_scales_alone(vehicle: Vehicle) -> None:
     """Hovering level at rest: only the torque coefficients differ, so only yaw accelerates,
-    by km·Σ spin·scale·rpm² / (Izz·scale)."""
+    by (km/kf)·Σ spin·scale·thrust(rpm) / (Izz·scale)."""
     p = dataclasses.replace(
-        Perturbation.nominal(1), torque_scale=np.array([[0.5, 1.5, 1.0, 2.0]]), inertia_scale=np.array([[1.0, 1.0, 1.3]])
+        Perturbation.nominal(1, load_vehicle()),
+        torque_scale=np.array([[0.5, 1.5, 1.0, 2.0]]),
+        inertia_scale=np.array([[1.0, 1.0, 1.3]]),
     )
     for backend in ("vector", "pybullet"):
         sim = make_simulator(vehicle, dataclasses.replace(NO_DAMPING, backend=backend), 1)
@@ -121,7 +123,7 @@ def test_the_yaw_torque_of_each_motor_scales_alone(vehicle: Vehicle) -> None:
         start[0, 2] = 1.0
         sim.reset(start)
         sim.step(np.full((1, 4), vehicle.hover_rpm))
-        torque = vehicle.km * vehicle.hover_rpm**2 * float(vehicle.motor_spin @ p.torque_scale[0])
+        torque = vehicle.torque_to_thrust * vehicle.weight_per_motor * float(vehicle.motor_spin @ p.torque_scale[0])
         expected = torque / (vehicle.inertia[2] * 1.3) / NO_DAMPING.control_hz
         state = sim.states()[0]
         sim.close()
@@ -137,7 +139,7 @@ def test_the_nominal_perturbation_changes_nothing(vehicle: Vehicle, backend: str
         sim = make_simulator(vehicle, SimSettings(backend=backend), 2)
         if perturb:
             sim.set_perturbation(EVERYTHING.subset(np.array([0, 0])))
-            sim.set_perturbation(Perturbation.nominal(2))
+            sim.set_perturbation(Perturbation.nominal(2, load_vehicle()))
         sim.reset(IN_THE_AIR.sample(np.random.default_rng(0), 2))
         for c in commands:
             sim.step(c)
@@ -148,8 +150,8 @@ def test_the_nominal_perturbation_changes_nothing(vehicle: Vehicle, backend: str
 
 def test_bad_perturbations_are_refused() -> None:
     with pytest.raises(ValueError, match="thrust_scale"):
-        dataclasses.replace(Perturbation.nominal(1), thrust_scale=np.zeros((1, 4)))
+        dataclasses.replace(Perturbation.nominal(1, load_vehicle()), thrust_scale=np.zeros((1, 4)))
     with pytest.raises(ValueError, match="non-negative"):
-        dataclasses.replace(Perturbation.nominal(1), motor_tau_up_s=np.array([-0.1]))
+        dataclasses.replace(Perturbation.nominal(1, load_vehicle()), motor_tau_up_s=np.array([-0.1]))
     with pytest.raises(ValueError, match="shape"):
-        dataclasses.replace(Perturbation.nominal(2), mass_scale=np.ones(3))
+        dataclasses.replace(Perturbation.nominal(2, load_vehicle()), mass_scale=np.ones(3))

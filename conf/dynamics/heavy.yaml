@@ -1,4 +1,4 @@
-# One corner of dynamics/crazyflie.yaml alone, the rest as the model: 20 % more mass (battery and decks), inertia as the model.
+# One corner of dynamics/stress.yaml alone, the rest as the model: 20 % more mass (battery and decks), inertia as the model.
 defaults:
   - nominal
   - _self_

@@ -1,4 +1,4 @@
-# One corner of dynamics/crazyflie.yaml alone, the rest as the model: 40 ms from command to motors.
+# One corner of dynamics/stress.yaml alone, the rest as the model: 40 ms from command to motors.
 defaults:
   - nominal
   - _self_

@@ -1,4 +1,4 @@
-# One corner of dynamics/crazyflie.yaml alone, the rest as the model: noise on the observed state, of the order of the onboard estimate's.
+# One corner of dynamics/stress.yaml alone, the rest as the model: noise on the observed state, of the order of the onboard estimate's.
 defaults:
   - nominal
   - _self_

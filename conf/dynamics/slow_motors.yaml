@@ -1,4 +1,4 @@
-# One corner of dynamics/crazyflie.yaml alone, the rest as the model: first-order motors with a 0.1 s time constant, rising and falling.
+# One corner of dynamics/stress.yaml alone, the rest as the model: first-order motors with a 0.1 s time constant, rising and falling.
 defaults:
   - nominal
   - _self_

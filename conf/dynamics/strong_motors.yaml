@@ -1,4 +1,4 @@
-# One corner of dynamics/crazyflie.yaml alone, the rest as the model: every motor's thrust coefficient ×1.1 (a fresh battery, new propellers).
+# One corner of dynamics/stress.yaml alone, the rest as the model: every motor's thrust coefficient ×1.1 (a fresh battery, new propellers).
 defaults:
   - nominal
   - _self_

@@ -1,4 +1,4 @@
-# One corner of dynamics/crazyflie.yaml alone, the rest as the model: every motor's thrust coefficient ×0.9 (a sagging battery, worn propellers).
+# One corner of dynamics/stress.yaml alone, the rest as the model: every motor's thrust coefficient ×0.9 (a sagging battery, worn propellers).
 defaults:
   - nominal
   - _self_

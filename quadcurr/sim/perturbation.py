@@ -1,13 +1,14 @@
 """How a real vehicle differs from the model, drone by drone: what both backends apply.
 
 Every field is an array over the N drones of a simulator; :meth:`Perturbation.nominal` is no
-difference at all, and a simulator given it computes exactly what it computes without one.
+difference from the vehicle at all, and a simulator given it computes exactly what it computes
+without one.
 
 - ``mass_scale``, ``inertia_scale``: the rigid body's mass and principal inertias;
 - ``thrust_scale``, ``torque_scale``: each motor's kf and km;
 - ``motor_tau_up_s``, ``motor_tau_down_s``: first-order motor dynamics, integrated at the
   physics rate, the rise time constant when the command is above the motor's speed and the
-  fall one below (0: the motor follows at once);
+  fall one below (0: the motor follows at once); absolute, the vehicle's own in ``nominal``;
 - ``latency_steps``: physics steps between a command and the motors receiving it;
 - ``external_force_N``: a constant force in the world frame at the centre of mass (wind, an
   off-centre battery's share of weight).
@@ -21,6 +22,8 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 
 import numpy as np
+
+from quadcurr.vehicle import Vehicle
 
 
 @dataclass(frozen=True)
@@ -49,14 +52,15 @@ class Perturbation:
             raise ValueError("motor time constants and latency must be non-negative")
 
     @classmethod
-    def nominal(cls, n: int) -> Perturbation:
+    def nominal(cls, n: int, vehicle: Vehicle) -> Perturbation:
+        """``n`` drones exactly as ``vehicle`` is modelled (its own motors)."""
         return cls(
             np.ones(n),
             np.ones((n, 3)),
             np.ones((n, 4)),
             np.ones((n, 4)),
-            np.zeros(n),
-            np.zeros(n),
+            np.full(n, vehicle.motor_tau_up_s),
+            np.full(n, vehicle.motor_tau_down_s),
             np.zeros(n, np.int64),
             np.zeros((n, 3)),
         )

@@ -105,7 +105,7 @@ class PyBulletSimulator:
         self._speed = np.full((n, 4), vehicle.hover_rpm)
         self._line = [np.zeros((0, 4)) for _ in range(n)]
         self._head = [0] * n
-        self.set_perturbation(Perturbation.nominal(n))
+        self.set_perturbation(Perturbation.nominal(n, vehicle))
 
     def set_perturbation(self, perturbation: Perturbation, indices: np.ndarray | None = None) -> None:
         idx = np.arange(self.n) if indices is None else np.asarray(indices)
@@ -117,8 +117,8 @@ class PyBulletSimulator:
                 merged[f][idx] = getattr(perturbation, f)
             self._perturbation = Perturbation(**merged)
         mismatch, v = self._perturbation, self.vehicle  # (``p`` is pybullet here)
-        self._kf = v.kf * mismatch.thrust_scale
-        self._km_scale = mismatch.torque_scale
+        self._thrust_scale = mismatch.thrust_scale
+        self._torque_gain = v.torque_to_thrust * mismatch.torque_scale
         self._alpha_up, self._alpha_down = mismatch.motor_alphas(1.0 / self.settings.physics_hz)
         for i in idx:
             inertia = (np.asarray(v.inertia) * mismatch.inertia_scale[i]).tolist()
@@ -150,9 +150,9 @@ class PyBulletSimulator:
         spin, force = self.vehicle.motor_spin, self._perturbation.external_force_N
         forced = np.any(force != 0.0, axis=1)
         for _ in range(self.settings.substeps):
-            speed = self._motor_speeds_after(rpm)
-            thrust = self._kf * speed**2
-            yaw_torque = self.vehicle.km * ((speed**2 * self._km_scale) @ spin)
+            curve = self.vehicle.thrust.thrust(self._motor_speeds_after(rpm))
+            thrust = self._thrust_scale * curve
+            yaw_torque = (self._torque_gain * curve) @ spin
             for i, (client, body) in enumerate(zip(self._clients, self._bodies)):
                 for position, f in zip(self._motor_positions, thrust[i]):
                     client.applyExternalForce(body, -1, [0.0, 0.0, f], position, p.LINK_FRAME)

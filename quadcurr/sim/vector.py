@@ -29,8 +29,9 @@ def _step_kernel(
     motor_spin: np.ndarray,
     inertia: np.ndarray,
     mass: np.ndarray,
-    kf: np.ndarray,
-    km: np.ndarray,
+    thrust_scale: np.ndarray,
+    torque_gain: np.ndarray,
+    curve: np.ndarray,
     force: np.ndarray,
     alpha_up: np.ndarray,
     alpha_down: np.ndarray,
@@ -44,8 +45,11 @@ def _step_kernel(
     substeps: int,
     ground: bool,
 ) -> None:
-    """Advance every drone by one control step of ``substeps`` physics steps. Per drone:
-    ``mass`` (N,), ``inertia`` (N, 3), ``kf``/``km`` (N, 4), ``force`` (N, 3) world frame,
+    """Advance every drone by one control step of ``substeps`` physics steps. A motor's thrust
+    is ``thrust_scale`` times the vehicle's ``curve`` (quadratic, linear, constant coefficients
+    in RPM, never below 0), its yaw torque ``torque_gain`` (the torque-to-thrust ratio times its
+    torque scale) times the curve's thrust. Per drone:
+    ``mass`` (N,), ``inertia`` (N, 3), ``thrust_scale``/``torque_gain`` (N, 4), ``force`` (N, 3) world frame,
     motor lag ``alpha_up``/``alpha_down`` (N,) and ``motor`` (N, 4) the motors' RPM, and a
     latency line ``line`` (N, L, 4) of ``latency`` (N,) commands with its ``head`` (N,)."""
     n = pos.shape[0]
@@ -76,11 +80,12 @@ def _step_kernel(
                 else:
                     motor[i, j] += alpha * (command - motor[i, j])
                 w = motor[i, j]
-                f = kf[i, j] * w * w
+                curve_f = max(curve[0] * w * w + curve[1] * w + curve[2], 0.0)
+                f = thrust_scale[i, j] * curve_f
                 thrust += f
                 tau_x += motor_xy[j, 1] * f
                 tau_y -= motor_xy[j, 0] * f
-                tau_z += motor_spin[j] * km[i, j] * w * w
+                tau_z += motor_spin[j] * torque_gain[i, j] * curve_f
             if lag > 0:
                 head[i] = (head[i] + 1) % lag
             # Rotation matrix body -> world.
@@ -173,24 +178,26 @@ class VectorSimulator:
         self._out = np.empty((n, 12))
         self._motor_xy = vehicle.motor_xy
         self._motor_spin = vehicle.motor_spin
+        self._curve = np.array([vehicle.thrust.quadratic, vehicle.thrust.linear, vehicle.thrust.constant])
         self._speed = np.full((n, 4), vehicle.hover_rpm)
         self._line = np.zeros((n, 0, 4))
         self._head = np.zeros(n, dtype=np.int64)
-        self.set_perturbation(Perturbation.nominal(n))
+        self.set_perturbation(Perturbation.nominal(n, vehicle))
 
     def set_perturbation(self, perturbation: Perturbation, indices: np.ndarray | None = None) -> None:
         idx = slice(None) if indices is None else np.asarray(indices)
         if indices is None:
             n = self.n
             self._mass, self._inertia = np.empty(n), np.empty((n, 3))
-            self._kf, self._km, self._force = np.empty((n, 4)), np.empty((n, 4)), np.empty((n, 3))
+            self._thrust_scale, self._torque_gain = np.empty((n, 4)), np.empty((n, 4))
+            self._force = np.empty((n, 3))
             self._alpha_up, self._alpha_down = np.empty(n), np.empty(n)
             self._latency = np.zeros(n, dtype=np.int64)
         p, v = perturbation, self.vehicle
         self._mass[idx] = v.mass * p.mass_scale
         self._inertia[idx] = np.asarray(v.inertia) * p.inertia_scale
-        self._kf[idx] = v.kf * p.thrust_scale
-        self._km[idx] = v.km * p.torque_scale
+        self._thrust_scale[idx] = p.thrust_scale
+        self._torque_gain[idx] = v.torque_to_thrust * p.torque_scale
         self._force[idx] = p.external_force_N
         self._alpha_up[idx], self._alpha_down[idx] = p.motor_alphas(1.0 / self.settings.physics_hz)
         self._latency[idx] = p.latency_steps
@@ -227,8 +234,9 @@ class VectorSimulator:
             self._motor_spin,
             self._inertia,
             self._mass,
-            self._kf,
-            self._km,
+            self._thrust_scale,
+            self._torque_gain,
+            self._curve,
             self._force,
             self._alpha_up,
             self._alpha_down,

@@ -113,7 +113,7 @@ class StabilizationTask:
         else:
             self.targets[idx] = self.settings.target.as_array()
         if self.dynamics is not None and self.dynamics.perturbs_dynamics:
-            self.sim.set_perturbation(self.dynamics.sample(self.rng, len(idx), self.sim.settings.physics_hz), idx)
+            self.sim.set_perturbation(self.dynamics.sample(self.rng, len(idx), self.sim.settings.physics_hz, self.vehicle), idx)
         self.sim.reset(states, idx)
         current = self.sim.states()[idx]
         self.states[idx] = current

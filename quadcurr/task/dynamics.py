@@ -3,7 +3,7 @@ evaluation per trial, and the noise on what a controller observes.
 
 Every range is uniform; a single number in the config is a fixed value (``[v, v]``). Per
 drone, the mass is one draw, the three inertias one draw each, every motor its own thrust
-coefficient, the yaw torque coefficient one draw for the drone (the torque-to-thrust ratio
+factor (times one common factor for the drone, a battery's), the yaw torque coefficient one draw for the drone (the torque-to-thrust ratio
 of its propellers) times each motor's thrust draw (a weaker propeller also drags less), the
 motors one rise and one fall time constant, the latency one draw (rounded to physics steps),
 the force one draw per world axis. ``spread`` shrinks every range towards the model (0: the
@@ -11,8 +11,9 @@ model, 1: the ranges as written), so a curriculum can widen them stage by stage.
 ``nominal_share`` of the drones fly the model itself (instant motors, no offsets, no force; the
 observation noise still applies): a policy trained where lagging motors smooth its commands
 otherwise loses the model it started from.
-``conf/dynamics/nominal.yaml`` is no mismatch; ``conf/dynamics/crazyflie.yaml`` the spread of
-a stock Crazyflie 2.x.
+``conf/dynamics/nominal.yaml`` is no mismatch; ``conf/dynamics/realistic.yaml`` the spread of
+stock Crazyflie 2.1s as published identifications disagree about them, ``conf/dynamics/stress.yaml``
+a wider set of training-randomization extremes.
 """
 
 from __future__ import annotations
@@ -25,17 +26,20 @@ import numpy as np
 from quadcurr.configtools import build, check, to_plain
 from quadcurr.errors import ConfigError
 from quadcurr.sim.perturbation import Perturbation
+from quadcurr.vehicle import Vehicle
 
 RANGES = (
     "mass_scale",
     "inertia_scale",
     "thrust_scale",
+    "common_thrust_scale",
     "torque_scale",
     "motor_tau_up_s",
     "motor_tau_down_s",
     "latency_s",
     "external_force_N",
 )
+MOTOR_RANGES = ("motor_tau_up_s", "motor_tau_down_s")  # absolute; None: the vehicle's own
 
 
 @dataclass(frozen=True)
@@ -76,20 +80,25 @@ class DynamicsRanges:
     name: str
     mass_scale: tuple[float, float]
     inertia_scale: tuple[float, float]  # each principal axis its own draw
-    thrust_scale: tuple[float, float]  # each motor its own draw (kf)
+    thrust_scale: tuple[float, float]  # each motor its own draw (the thrust curve's factor)
     torque_scale: tuple[float, float]  # the drone's km/kf ratio; each motor's km also follows its kf
-    motor_tau_up_s: tuple[float, float]  # first-order rise time constant; 0: instant
-    motor_tau_down_s: tuple[float, float]
+    motor_tau_up_s: tuple[float, float] | None  # first-order rise time constant; 0: instant; None: the vehicle's
+    motor_tau_down_s: tuple[float, float] | None
     latency_s: tuple[float, float]  # command → motors, rounded to physics steps
     external_force_N: tuple[float, float]  # each world axis its own draw
     observation_noise: ObservationNoise
     spread: float  # 0: the model, 1: the ranges as written; noise scales with it too
     nominal_share: float = 0.0  # of the drones drawn, those that fly the model's dynamics
+    # one draw per drone multiplying all four motors' thrust (a battery after the firmware's
+    # voltage compensation), on top of each motor's own
+    common_thrust_scale: tuple[float, float] = (1.0, 1.0)
 
     def __post_init__(self) -> None:
         check(0 <= self.spread <= 1, "spread", f"must lie in [0, 1], got {self.spread}")
         check(0 <= self.nominal_share < 1, "nominal_share", f"must lie in [0, 1), got {self.nominal_share}")
         for name in RANGES:
+            if getattr(self, name) is None:
+                continue
             lo, hi = getattr(self, name)
             check(lo <= hi, name, f"min must not exceed max, got [{lo}, {hi}]")
             if name.endswith("_scale"):
@@ -97,9 +106,14 @@ class DynamicsRanges:
             elif name != "external_force_N":
                 check(lo >= 0, name, f"must be non-negative, got {lo}")
 
-    def effective(self, name: str) -> tuple[float, float]:
-        """Range ``name`` after ``spread``: the model's value plus spread × the offset."""
-        model = 1.0 if name.endswith("_scale") else 0.0
+    def effective(self, name: str, model: float | None = None) -> tuple[float, float]:
+        """Range ``name`` after ``spread``: the model's value plus spread × the offset. The model
+        is 1 for a scale, 0 for an offset, and ``model`` (the vehicle's) for a motor time
+        constant, which stays that value when its range is None."""
+        if model is None:
+            model = 1.0 if name.endswith("_scale") else 0.0
+        if getattr(self, name) is None:
+            return (model, model)
         lo, hi = getattr(self, name)
         return (model + self.spread * (lo - model), model + self.spread * (hi - model))
 
@@ -111,35 +125,50 @@ class DynamicsRanges:
 
     @property
     def perturbs_dynamics(self) -> bool:
-        """Whether any range differs from the model (scales 1, everything else 0)."""
-        return any(self.effective(n) != ((1.0, 1.0) if n.endswith("_scale") else (0.0, 0.0)) for n in RANGES)
+        """Whether any range differs from the model (scales 1, offsets 0, motor time constants
+        the vehicle's: None)."""
+        if self.spread > 0 and any(getattr(self, n) is not None for n in MOTOR_RANGES):
+            return True
+        return any(
+            self.effective(n) != ((1.0, 1.0) if n.endswith("_scale") else (0.0, 0.0)) for n in RANGES if n not in MOTOR_RANGES
+        )
 
     @property
     def is_nominal(self) -> bool:
         """No mismatch and no noise: training and evaluation then run exactly as without it."""
         return not self.perturbs_dynamics and self.noise.is_zero
 
-    def sample(self, rng: np.random.Generator, n: int, physics_hz: int) -> Perturbation:
-        """``n`` drones' perturbations, drawn in a fixed order so a seed fixes them all."""
+    def sample(self, rng: np.random.Generator, n: int, physics_hz: int, vehicle: Vehicle) -> Perturbation:
+        """``n`` drones' perturbations of ``vehicle``, drawn in a fixed order so a seed fixes them
+        all (a motor time constant left to the vehicle draws nothing)."""
 
         def draw(name: str, shape: tuple[int, ...]) -> np.ndarray:
             lo, hi = self.effective(name)
             return rng.uniform(lo, hi, shape)
 
+        def motor(name: str) -> np.ndarray:
+            own = getattr(vehicle, name)
+            if getattr(self, name) is None:
+                return np.full(n, own)
+            lo, hi = self.effective(name, own)
+            return rng.uniform(lo, hi, (n,))
+
         thrust = draw("thrust_scale", (n, 4))
+        if self.effective("common_thrust_scale") != (1.0, 1.0):  # no draw otherwise: older streams stay as they were
+            thrust = thrust * draw("common_thrust_scale", (n, 1))
         drawn = Perturbation(
             mass_scale=draw("mass_scale", (n,)),
             inertia_scale=draw("inertia_scale", (n, 3)),
             thrust_scale=thrust,
             torque_scale=draw("torque_scale", (n, 1)) * thrust,
-            motor_tau_up_s=draw("motor_tau_up_s", (n,)),
-            motor_tau_down_s=draw("motor_tau_down_s", (n,)),
+            motor_tau_up_s=motor("motor_tau_up_s"),
+            motor_tau_down_s=motor("motor_tau_down_s"),
             latency_steps=np.rint(draw("latency_s", (n,)) * physics_hz).astype(np.int64),
             external_force_N=draw("external_force_N", (n, 3)),
         )
         if self.nominal_share == 0:  # no further draw: the streams stay as they were without it
             return drawn
-        return drawn.where(rng.random(n) >= self.nominal_share, Perturbation.nominal(n))
+        return drawn.where(rng.random(n) >= self.nominal_share, Perturbation.nominal(n, vehicle))
 
     def check_latency(self, episode_s: float, key: str) -> None:
         """Refuse a latency as long as the episode (or trial) it acts in."""

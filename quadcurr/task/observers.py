@@ -24,7 +24,7 @@ from quadcurr.vehicle import Vehicle
 def mixer_matrix(vehicle: Vehicle) -> np.ndarray:
     """M with (thrust, τx, τy, τz) = M · (f0, f1, f2, f3) for per-motor thrusts f (N)."""
     xy = vehicle.motor_xy  # body frame; thrust along body z, so τ = r × f ẑ = (y f, −x f, 0)
-    return np.stack([np.ones(4), xy[:, 1], -xy[:, 0], vehicle.km / vehicle.kf * vehicle.motor_spin])
+    return np.stack([np.ones(4), xy[:, 1], -xy[:, 0], vehicle.torque_to_thrust * vehicle.motor_spin])
 
 
 def low_pass_gain(dt: float, tau: float) -> float:
@@ -90,7 +90,7 @@ class TorqueObserver:
 
     def expect(self, omega_body: np.ndarray, rpm: np.ndarray) -> None:
         """Record what ``rpm``, commanded at body rates ``omega_body``, should do over the next step."""
-        torques = (self.vehicle.kf * rpm**2) @ self._torque_rows.T
+        torques = self.vehicle.thrust.thrust(rpm) @ self._torque_rows.T
         if self.motor_tau > 0:  # the mean over the coming step of a lag towards them
             start = self._modelled
             decay = np.exp(-self.dt / self.motor_tau)
@@ -143,7 +143,7 @@ class LiftObserver:
 
     def expect(self, velocity: np.ndarray, body_z: np.ndarray, rpm: np.ndarray) -> None:
         """Record what ``rpm``, commanded at ``velocity`` with body z axis ``body_z``, should do."""
-        lift = self.vehicle.kf * np.sum(rpm**2, axis=1, keepdims=True) / self.vehicle.mass
+        lift = np.sum(self.vehicle.thrust.thrust(rpm), axis=1, keepdims=True) / self.vehicle.mass
         self._velocity, self._body_z = velocity.copy(), body_z.copy()
         self._expected = lift * body_z - np.array([0.0, 0.0, self.vehicle.gravity])
         self._filter.expecting[:] = True
@@ -230,13 +230,13 @@ class MotorCorrection:
             self.reset(len(states))
         body_z = euler_to_matrix(states[:, 3:6])[:, :, 2]
         omega_body = _body_rates(states)
-        wrench = (self.vehicle.kf * rpm**2) @ self._mixer.T  # thrust, τx, τy, τz
+        wrench = self.vehicle.thrust.thrust(rpm) @ self._mixer.T  # thrust, τx, τy, τz
         if self._lift is not None:
             wrench[:, 0] -= self.vehicle.mass * self._lift.current
         if self._torque is not None:
             wrench[:, 1:] -= self._inertia * self._torque.current
         forces = np.maximum(wrench @ self._unmix.T, 0.0)
-        corrected = np.clip(np.sqrt(forces / self.vehicle.kf), 0.0, self.vehicle.max_rpm)
+        corrected = np.clip(self.vehicle.thrust.rpm(forces), 0.0, self.vehicle.max_rpm)
         if self._lift is not None:
             self._lift.expect(states[:, 6:9], body_z, corrected)
         if self._torque is not None:

@@ -1,5 +1,7 @@
-# The spread of a stock Crazyflie 2.x around conf/vehicle/cf2x.yaml (27 g, instant motors),
-# uniform, drawn per episode in training and per trial in evaluation. Sources:
+# A stress set: training-randomization extremes all at once, uniform, drawn per episode in
+# training and per trial in evaluation, set around conf/vehicle/cf2x.yaml (27 g, instant motors)
+# before an identified Crazyflie existed here. No controller here meets the spec on it; the
+# realistic spread of a stock Crazyflie 2.1 is conf/dynamics/realistic.yaml. Sources:
 # - mass 27 g bare; 30.6–31.9 g flown with a battery and decks (L2F, RAPTOR, utiasDSL's measured
 #   CF 2.1 builds): about −10 … +20 %; inertia as randomized in crazyflow: ±20 %;
 # - thrust coefficient per motor ±10 % (crazyflow), which also covers a battery sagging from 4.2
@@ -12,7 +14,7 @@
 # - a constant force up to ±0.04 N per axis (crazyflow), ≈ 15 % of the weight;
 # - observation noise of the order of the Crazyflie's onboard state estimate (Kalman filter
 #   with flow or Lighthouse decks): 2 mm, 0.02 rad, 0.02 m/s, 0.02 rad/s.
-name: crazyflie
+name: stress
 mass_scale: [0.9, 1.2]
 inertia_scale: [0.8, 1.2]
 thrust_scale: [0.9, 1.1]
