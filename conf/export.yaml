@@ -1,6 +1,6 @@
 # quadcurr export: the whole controller (observation, memory, actor, action → RPM) as ONNX or C.
 defaults:
-  - vehicle: cf2x           # the model the policy was trained on (its thrust map goes into the export)
+  - optional vehicle: null  # null: the vehicle the policy was trained on (its thrust curve goes into the export)
   - sim: default            # its control rate, for a policy whose header does not state one
   - _self_
   - override hydra/job_logging: disabled

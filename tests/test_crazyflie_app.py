@@ -23,6 +23,7 @@ from quadcurr.sim.base import SimSettings
 from quadcurr.sim.rotations import euler_to_matrix, euler_to_quat, wrap_angle
 from quadcurr.task.dynamics import load_dynamics
 from quadcurr.task.observers import ObserverSettings
+from quadcurr.vehicle import Vehicle, load_vehicle
 
 REPO = Path(__file__).resolve().parent.parent
 APP = REPO / "deploy" / "crazyflie" / "src"
@@ -50,7 +51,7 @@ def build_app(policy, vehicle, folder: Path) -> ctypes.CDLL:
     lib.sil_step.argtypes = [floats, floats, floats, floats, floats, ctypes.c_int, ctypes.c_uint32, floats]
     convert = lib.quadcurr_state_from_estimate
     convert.argtypes = [floats, floats, floats, floats, floats]
-    lib.quadcurr_normalized_force.argtypes = [ctypes.c_float, ctypes.c_float, ctypes.c_float]
+    lib.quadcurr_normalized_force.argtypes = [ctypes.c_float, ctypes.c_float]
     lib.quadcurr_normalized_force.restype = ctypes.c_float
     return lib
 
@@ -69,8 +70,8 @@ class AppController:
 
     name = "crazyflie-app"
 
-    def __init__(self, lib: ctypes.CDLL, kf: float) -> None:
-        self.lib, self.kf, self.calls = lib, kf, 0
+    def __init__(self, lib: ctypes.CDLL, vehicle: Vehicle) -> None:
+        self.lib, self.vehicle, self.calls = lib, vehicle, 0
 
     def reset(self, n: int) -> None:
         assert n == 1, "the app flies one drone"
@@ -84,7 +85,7 @@ class AppController:
         setpoint = np.array([*targets[0, :3], np.degrees(targets[0, 3])], np.float32)
         self.lib.sil_step(*firmware_view(states[0]), setpoint, 1, step, forces)
         assert np.all(forces >= 0), "the app must command normalized forces"
-        return np.sqrt(forces.astype(np.float64) * THRUST_MAX / self.kf)[None]
+        return self.vehicle.thrust.rpm(forces.astype(np.float64) * THRUST_MAX)[None]
 
 
 @pytest.fixture
@@ -111,10 +112,11 @@ def test_the_estimate_converts_back_to_the_policy_state(app) -> None:
         assert np.max(np.abs(error[:9])) < 2e-5 and np.max(np.abs(error[9:])) < 1e-4 * (1 + np.abs(state[9:]).max())
 
 
-def test_rpm_becomes_the_normalized_force_of_the_thrust_map(app, vehicle) -> None:
-    hover = app.quadcurr_normalized_force(vehicle.hover_rpm, vehicle.kf, THRUST_MAX)
+def test_thrust_becomes_the_normalized_force(app, vehicle) -> None:
+    hover = app.quadcurr_normalized_force(vehicle.weight_per_motor, THRUST_MAX)
     assert hover == pytest.approx(vehicle.mass * vehicle.gravity / 4 / THRUST_MAX, rel=1e-6)  # a quarter of the weight
-    assert app.quadcurr_normalized_force(1e6, vehicle.kf, THRUST_MAX) == 1.0
+    assert app.quadcurr_normalized_force(1.0, THRUST_MAX) == 1.0
+    assert app.quadcurr_normalized_force(-0.01, THRUST_MAX) == 0.0
 
 
 def test_the_app_runs_its_policy_once_per_control_period_and_resets_between_flights(
@@ -138,7 +140,7 @@ def test_the_app_runs_its_policy_once_per_control_period_and_resets_between_flig
     np.testing.assert_allclose(forces[3], forces[0], rtol=1e-6)
     policy.reset(1)
     expected = policy(state, target.astype(np.float64))
-    np.testing.assert_allclose(np.sqrt(forces[0] * THRUST_MAX / vehicle.kf), expected, rtol=1e-4)
+    np.testing.assert_allclose(vehicle.thrust.rpm(forces[0] * THRUST_MAX), expected, rtol=1e-4)
 
 
 def test_the_app_flies_like_the_policy(app, vehicle) -> None:
@@ -148,7 +150,7 @@ def test_the_app_flies_like_the_policy(app, vehicle) -> None:
     starts = np.array([[0.8, -0.6, 1.5, 0.2, -0.15, 2.0, 0.5, -0.3, 0.2, 1.0, -1.0, 0.5]])
     target = np.array([[0.0, 0.0, 1.0, -2.5]])  # a yaw across the ±π seam from the start
     steps = 5 * CONTROL_HZ
-    ours = fly(make_simulator(vehicle, settings, 1), AppController(app, vehicle.kf), starts, target, steps)
+    ours = fly(make_simulator(vehicle, settings, 1), AppController(app, vehicle), starts, target, steps)
     reference = fly(make_simulator(vehicle, settings, 1), load_policy(), starts, target, steps)
     assert np.max(np.abs(ours.states[0, :, :3] - reference.states[0, :, :3])) < 1e-3
     final = ours.states[0, -1]
@@ -164,8 +166,10 @@ def test_the_app_with_a_motor_correction_flies_like_ppo_observed_on_weak_motors(
     starts = np.array([[0.8, -0.6, 1.5, 0.2, -0.15, 2.0, 0.5, -0.3, 0.2, 1.0, -1.0, 0.5]])
     target = np.array([[0.0, 0.0, 1.0, -2.5]])
     steps = 5 * CONTROL_HZ
-    weak = draw_mismatch(load_dynamics(composer("evaluate", ["dynamics=weak_motors"]).dynamics, "dynamics"), 1, 0, steps)
-    ours = fly(make_simulator(vehicle, settings, 1), AppController(app, vehicle.kf), starts, target, steps, mismatch=weak)
+    weak = draw_mismatch(
+        load_dynamics(composer("evaluate", ["dynamics=weak_motors"]).dynamics, "dynamics"), 1, 0, steps, load_vehicle()
+    )
+    ours = fly(make_simulator(vehicle, settings, 1), AppController(app, vehicle), starts, target, steps, mismatch=weak)
     reference = fly(make_simulator(vehicle, settings, 1), corrected, starts, target, steps, mismatch=weak)
     assert np.max(np.abs(ours.states[0, :, :3] - reference.states[0, :, :3])) < 1e-3
     assert np.linalg.norm(ours.states[0, -1, :3] - target[0, :3]) < 0.025
@@ -187,7 +191,7 @@ FIRMWARE_INCLUDES = [
 @pytest.mark.skipif(not FIRMWARE, reason="set CRAZYFLIE_FIRMWARE to a crazyflie-firmware checkout")
 def test_the_app_drives_the_firmwares_own_power_distribution(vehicle, tmp_path: Path) -> None:
     """The real headers and power_distribution_quadrotor.c: each motor's thrust command is the
-    policy's kf·rpm² (the firmware's FreeRTOS is the one stand-in left, with a minimal
+    policy's thrust curve at its RPMs (the firmware's FreeRTOS is the one stand-in left, with a minimal
     autoconf.h for a Crazyflie 2.1+ with battery-compensated thrust)."""
     base = Path(FIRMWARE)
     (tmp_path / "autoconf.h").write_text(
@@ -225,5 +229,5 @@ def test_the_app_drives_the_firmwares_own_power_distribution(vehicle, tmp_path: 
     thrust = np.zeros(4, np.int32)
     lib.firmware_step(*firmware_view(state), np.array([0, 0, 1, 0], np.float32), 0, thrust)
     policy.reset(1)
-    expected_force = vehicle.kf * policy(state, np.array([0.0, 0.0, 1.0, 0.0])) ** 2
+    expected_force = vehicle.thrust.thrust(policy(state, np.array([0.0, 0.0, 1.0, 0.0])))
     np.testing.assert_allclose(thrust / 65535 * 0.12, expected_force, rtol=1e-3)

@@ -30,12 +30,16 @@ from quadcurr.vehicle import load_vehicle
 ALLOWED_LIBM = {"sinf", "cosf", "sincosf", "tanhf", "atan2f", "sqrtf"}  # gcc fuses sinf + cosf into sincosf
 
 
-def with_correction(policy: LearnedPolicy, settings: ObserverSettings) -> LearnedPolicy:
-    """``policy`` with a motor correction in its header, as training with ``task.action.observers`` writes it."""
+def with_correction(policy: LearnedPolicy, settings: ObserverSettings, vehicle: str = "cf2x") -> LearnedPolicy:
+    """``policy`` with a motor correction in its header, as training with ``task.action.observers``
+    on ``vehicle`` writes it."""
+    trained_on = load_vehicle(vehicle)
     header = dataclasses.replace(
         policy.header,
         action=dataclasses.replace(policy.header.action, observers=settings),
-        vehicle=load_vehicle("cf2x"),
+        vehicle=trained_on,
+        hover_rpm=trained_on.hover_rpm,
+        max_rpm=trained_on.max_rpm,
         control_dt=1 / 30,
     )
     return LearnedPolicy(policy.weights, policy.biases, header)
@@ -49,6 +53,9 @@ POLICIES = {
     ),
     "relative, torque only": lambda make: with_correction(
         make("relative", memory=False, seed=2), ObserverSettings(lift_tau=None)
+    ),
+    "heading+memory, corrected through cf21's thrust curve": lambda make: with_correction(
+        make("heading", memory=True, seed=6), ObserverSettings(horizontal_stiffness=8.0), vehicle="cf21"
     ),
     "heading+memory": lambda make: make("heading", memory=True),
     "relative+memory, relu, clipped mean": lambda make: make("relative", True, "relu", bounded_mean=False),
@@ -71,13 +78,13 @@ def policy(request: pytest.FixtureRequest, synthetic_policy) -> LearnedPolicy:
 def compiled(policy: LearnedPolicy, vehicle, tmp_path: Path) -> CompiledPolicy:
     export_dir = tmp_path / "c"
     export_dir.mkdir()
-    for name, text in render_c(policy, contract_for(policy, vehicle, 30), "test").items():
+    for name, text in render_c(policy, contract_for(policy, policy.vehicle or vehicle, 30), "test").items():
         (export_dir / name).write_text(text)
     return CompiledPolicy(compile_library(export_dir, tmp_path))
 
 
 def test_onnx_matches_the_policy_on_10000_inputs(policy: LearnedPolicy, vehicle) -> None:
-    model = OnnxController(build_onnx(policy, contract_for(policy, vehicle, 30)))
+    model = OnnxController(build_onnx(policy, contract_for(policy, policy.vehicle or vehicle, 30)))
     assert max_relative_error(policy, model, model.reset, n=2000, steps=5, seed=3) < 1e-4
 
 

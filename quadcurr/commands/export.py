@@ -14,13 +14,13 @@ EXPORT_KEYS = {"vehicle", "sim", "policy", "observers", "format", "out", "overwr
 
 
 def _export(cfg: DictConfig) -> dict:
+    from quadcurr.config import resolve_vehicle
     from quadcurr.configtools import build, reject_unknown
     from quadcurr.controllers.loading import load_policy
     from quadcurr.errors import ConfigError, PolicyLoadError
     from quadcurr.export.writer import export_policy
     from quadcurr.sim.base import SimSettings
     from quadcurr.task.observers import ObserverSettings
-    from quadcurr.vehicle import Vehicle
 
     reject_unknown(cfg, EXPORT_KEYS, "")
     for key in ("overwrite", "verify"):
@@ -28,10 +28,16 @@ def _export(cfg: DictConfig) -> dict:
             raise ConfigError(key, f"must be true or false, got {cfg[key]!r}")
     if not isinstance(cfg.seed, int):
         raise ConfigError("seed", f"must be an integer, got {cfg.seed!r}")
-    vehicle = build(Vehicle, cfg.vehicle, "vehicle")
     sim = build(SimSettings, cfg.sim, "sim")
     observers = None if cfg.observers is None else build(ObserverSettings, cfg.observers, "observers")
     policy = load_policy(cfg.policy)
+    vehicle = resolve_vehicle(cfg.get("vehicle"), policy.vehicle, has_policy=True)
+    if policy.vehicle is not None and vehicle != policy.vehicle:
+        raise ConfigError(
+            "vehicle",
+            f"the policy was trained on vehicle {policy.vehicle.name}; its RPMs mean that vehicle's thrust curve "
+            f"(drop vehicle= to export for it)",
+        )
     if observers is not None:  # what controller=ppo_observed flies
         try:
             policy = policy.with_correction(observers, vehicle, 1.0 / sim.control_hz)

@@ -36,7 +36,12 @@ _HEADER = """\
 #define QUADCURR_POLICY_HOVER_RPM {hover_rpm}
 #define QUADCURR_POLICY_RPM_MIN {rpm_min}
 #define QUADCURR_POLICY_RPM_MAX {rpm_max}
-#define QUADCURR_POLICY_KF {kf} /* N/RPM^2: thrust per motor = KF * rpm^2 */
+#define QUADCURR_POLICY_VEHICLE "{vehicle}" /* the vehicle the thrust curve below is */
+/* thrust per motor in N at rpm, as the policy was trained: max(0, Q rpm^2 + L rpm + C) */
+#define QUADCURR_POLICY_THRUST_QUADRATIC {thrust_quadratic}
+#define QUADCURR_POLICY_THRUST_LINEAR {thrust_linear}
+#define QUADCURR_POLICY_THRUST_CONSTANT {thrust_constant}
+#define QUADCURR_POLICY_THRUST_RISING_FROM {rising_from} /* RPM, where the curve starts to rise */
 #define QUADCURR_POLICY_WEIGHT_BYTES {weight_bytes}
 #define QUADCURR_POLICY_MULTIPLY_ADDS {multiply_adds}
 #define QUADCURR_POLICY_MOTOR_CORRECTION {observers} /* 1: RPM_MIN..RPM_MAX is all the motors can do */
@@ -72,6 +77,13 @@ void quadcurr_policy_reset(quadcurr_policy_state_t *memory);
  * target: x y z yaw; rpm_out: the four motors' speeds in RPM, motor order above. */
 void quadcurr_policy_step(quadcurr_policy_state_t *memory, const float state[12], const float target[4],
                           float rpm_out[4]);
+
+/* thrust per motor in N at a motor speed in RPM, through the curve above */
+static inline float quadcurr_policy_thrust(float rpm) {{
+  const float thrust = (QUADCURR_POLICY_THRUST_QUADRATIC * rpm + QUADCURR_POLICY_THRUST_LINEAR) * rpm +
+                       QUADCURR_POLICY_THRUST_CONSTANT;
+  return thrust > 0.0f ? thrust : 0.0f;
+}}
 
 #endif /* QUADCURR_POLICY_H */
 """
@@ -122,6 +134,17 @@ _SOURCE = """\
 {correction_arrays}
 
 static float clampf(float x, float low, float high) {{ return x < low ? low : (x > high ? high : x); }}
+
+#if OBSERVERS
+/* the motor speed (on the curve's rising side) that gives thrust N: quadcurr_policy_thrust inverted */
+static float rpm_for_thrust(float thrust) {{
+  const float q = QUADCURR_POLICY_THRUST_QUADRATIC, l = QUADCURR_POLICY_THRUST_LINEAR;
+  float discriminant = l * l - 4.0f * q * (QUADCURR_POLICY_THRUST_CONSTANT - thrust);
+  discriminant = discriminant > 0.0f ? discriminant : 0.0f;
+  const float rpm = (sqrtf(discriminant) - l) / (2.0f * q);
+  return rpm > QUADCURR_POLICY_THRUST_RISING_FROM ? rpm : QUADCURR_POLICY_THRUST_RISING_FROM;
+}}
+#endif
 
 /* the angle wrapped to [-pi, pi] */
 static float wrapf(float angle) {{ return atan2f(sinf(angle), cosf(angle)); }}
@@ -344,7 +367,7 @@ void quadcurr_policy_step(quadcurr_policy_state_t *memory, const float state[12]
   {{ /* the motor correction: the collective thrust and body torques the estimates say are missing */
     float wrench[4] = {{0.0f, 0.0f, 0.0f, 0.0f}}; /* thrust (N), torques (N m, body) */
     for (int c = 0; c < 4; ++c) {{
-      const float thrust = QUADCURR_POLICY_KF * rpm_out[c] * rpm_out[c];
+      const float thrust = quadcurr_policy_thrust(rpm_out[c]);
       for (int r = 0; r < 4; ++r) wrench[r] += MIXER[4 * r + c] * thrust;
     }}
 #if LIFT
@@ -357,8 +380,8 @@ void quadcurr_policy_step(quadcurr_policy_state_t *memory, const float state[12]
     for (int r = 0; r < 4; ++r) {{
       float force = 0.0f;
       for (int c = 0; c < 4; ++c) force += UNMIX[4 * r + c] * wrench[c];
-      rpm_out[r] = clampf(sqrtf((force > 0.0f ? force : 0.0f) / QUADCURR_POLICY_KF), 0.0f, MAX_RPM);
-      thrusts[r] = QUADCURR_POLICY_KF * rpm_out[r] * rpm_out[r];
+      rpm_out[r] = clampf(rpm_for_thrust(force), 0.0f, MAX_RPM);
+      thrusts[r] = quadcurr_policy_thrust(rpm_out[r]);
       total += thrusts[r];
     }}
     for (int i = 0; i < 3; ++i) {{ /* what they should do, checked at the next step */
@@ -456,7 +479,11 @@ def render_c(policy: LearnedPolicy, contract: ExportContract, version: str) -> d
         hover_rpm=_float(contract.hover_rpm),
         rpm_min=_float(contract.rpm_min),
         rpm_max=_float(contract.rpm_max),
-        kf=_float(contract.kf),
+        vehicle=contract.vehicle,
+        thrust_quadratic=_float(contract.thrust_curve[0]),
+        thrust_linear=_float(contract.thrust_curve[1]),
+        thrust_constant=_float(contract.thrust_curve[2]),
+        rising_from=_float(contract.rising_from),
         weight_bytes=4 * contract.weight_count,
         multiply_adds=contract.multiply_adds,
         observers=int(correction is not None),

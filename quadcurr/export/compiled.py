@@ -5,6 +5,7 @@ parity checks and ``quadcurr evaluate controller=exported`` fly this, not a re-i
 from __future__ import annotations
 
 import ctypes
+import json
 import os
 import shutil
 import subprocess
@@ -14,9 +15,11 @@ from typing import Any
 
 import numpy as np
 
+from quadcurr.configtools import build
 from quadcurr.controllers.inputs import as_batch, batch_targets
 from quadcurr.errors import ExportError, PolicyLoadError
 from quadcurr.export.c_source import HEADER_NAME, SOURCE_NAME
+from quadcurr.vehicle import Vehicle
 
 CFLAGS = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-O2")
 HARNESS = Path(__file__).resolve().parent / "harness.c"
@@ -95,6 +98,16 @@ class CompiledPolicy:
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__init__(Path(state["library"]))
+
+
+def exported_vehicle(export_dir: str | Path) -> Vehicle | None:
+    """The vehicle an export directory's manifest says its controller was exported for (None
+    for an export from before manifests held it, or no manifest)."""
+    manifest = Path(export_dir) / "export.json"
+    if not manifest.is_file():
+        return None
+    values = json.loads(manifest.read_text()).get("vehicle")
+    return None if values is None else build(Vehicle, values, f"{manifest}:vehicle")
 
 
 def load_exported(export_dir: str | Path) -> CompiledPolicy:

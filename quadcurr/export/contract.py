@@ -50,7 +50,8 @@ class CorrectionConstants:
     mixer: np.ndarray  # (4, 4): (thrust, τx, τy, τz) = mixer · per-motor thrusts
     unmix: np.ndarray  # its inverse
     inertia: np.ndarray  # (3,) kg m², body axes
-    kf: float
+    thrust_curve: tuple[float, float, float]  # the vehicle's ThrustCurve: quadratic, linear, constant
+    rising_from: float  # RPM where that curve starts to rise
     mass: float
     gravity: float
     max_rpm: float
@@ -75,7 +76,8 @@ def correction_constants(vehicle: Vehicle, settings: ObserverSettings, dt: float
         mixer=mixer,
         unmix=np.linalg.inv(mixer),
         inertia=np.asarray(vehicle.inertia, dtype=np.float64),
-        kf=vehicle.kf,
+        thrust_curve=(vehicle.thrust.quadratic, vehicle.thrust.linear, vehicle.thrust.constant),
+        rising_from=vehicle.thrust.rising_from,
         mass=vehicle.mass,
         gravity=vehicle.gravity,
         max_rpm=vehicle.max_rpm,
@@ -98,7 +100,9 @@ class ExportContract:
     max_rpm: float
     rpm_min: float  # the lowest RPM the action range can command
     rpm_max: float
-    kf: float  # N/RPM², thrust per motor = kf·rpm² (the model the policy was trained on)
+    vehicle: str  # the vehicle the export's thrust curve is
+    thrust_curve: tuple[float, float, float]  # per motor, N = c[0]·rpm² + c[1]·rpm + c[2], at least 0
+    rising_from: float  # RPM: the curve's vertex, where its inverse starts (0 for a pure quadratic)
     memory: tuple[str, ...]  # the memory parts (MEMORY_PARTS), in order
     action_history: int  # how many actions the previous_action part keeps
     gravity: float | None  # m/s², for the disturbance observer's model
@@ -124,7 +128,8 @@ class ExportContract:
             "rpm": f"motor speeds in RPM, {self.rpm_min:.1f} to {self.rpm_max:.1f} (hover {self.hover_rpm:.1f})",
             "motor_order": MOTOR_ORDER,
             "control_hz": f"{self.control_hz:g}",
-            "thrust_map": f"thrust per motor = {self.kf:.6g} N/RPM^2 * rpm^2",
+            "vehicle": self.vehicle,
+            "thrust_map": "thrust per motor (N) = max(0, {:.10g} * rpm^2 + {:.10g} * rpm + {:.10g})".format(*self.thrust_curve),
             "memory": f"{self.memory_width} floats: {memory}; all zeros at the start of every flight (reset)",
             "motor_correction": (
                 "none"
@@ -175,7 +180,9 @@ def contract_for(policy: LearnedPolicy, vehicle: Vehicle, control_hz: int) -> Ex
         max_rpm=header.max_rpm,
         rpm_min=low,
         rpm_max=high,
-        kf=vehicle.kf,
+        vehicle=vehicle.name,
+        thrust_curve=(vehicle.thrust.quadratic, vehicle.thrust.linear, vehicle.thrust.constant),
+        rising_from=vehicle.thrust.rising_from,
         memory=memory,
         action_history=observation.action_history,
         gravity=header.gravity,

@@ -290,15 +290,31 @@ def _observe(g: _Graph, c: CorrectionConstants, base: int, hz: float) -> dict[st
     }
 
 
+def _thrust(g: _Graph, c: CorrectionConstants, rpm: str) -> str:
+    """``ThrustCurve.thrust``: max(0, (q·rpm + l)·rpm + c) per motor."""
+    q, lin, const = c.thrust_curve
+    polynomial = g.op("Add", g.op("Mul", g.op("Add", g.op("Mul", rpm, g.const(q)), g.const(lin)), rpm), g.const(const))
+    return g.op("Max", polynomial, g.const(0.0))
+
+
+def _rpm_for_thrust(g: _Graph, c: CorrectionConstants, thrust: str) -> str:
+    """``ThrustCurve.rpm``: the rising root of the curve at ``thrust``."""
+    q, lin, const = c.thrust_curve
+    discriminant = g.op("Sub", g.const(lin * lin - 4.0 * q * const), g.op("Mul", thrust, g.const(-4.0 * q)))
+    root = g.op("Sqrt", g.op("Max", discriminant, g.const(0.0)))
+    rpm = g.op("Mul", g.op("Sub", root, g.const(lin)), g.const(1.0 / (2.0 * q)))
+    return g.op("Max", rpm, g.const(c.rising_from))
+
+
 def _correct(g: _Graph, c: CorrectionConstants, seen: dict[str, str], rpm: str, velocity: str) -> tuple[str, str]:
     """``MotorCorrection.__call__``: the corrected RPMs and the correction's memory out."""
-    thrust = g.op("Mul", g.op("Mul", rpm, rpm), g.const(c.kf))
+    thrust = _thrust(g, c, rpm)
     wrench = g.op("MatMul", thrust, g.const(c.mixer.T))
     missing = g.op("Concat", g.op("Mul", seen["lift"], g.const(c.mass)), g.op("Mul", seen["torque"], g.const(c.inertia)), axis=1)
     wrench = g.op("Sub", wrench, missing)  # an estimate that is off stays zero
     forces = g.op("Max", g.op("MatMul", wrench, g.const(c.unmix.T)), g.const(0.0))
-    corrected = g.op("Clip", g.op("Sqrt", g.op("Mul", forces, g.const(1.0 / c.kf))), g.const(0.0), g.const(c.max_rpm))
-    thrusts = g.op("Mul", g.op("Mul", corrected, corrected), g.const(c.kf))
+    corrected = g.op("Clip", _rpm_for_thrust(g, c, forces), g.const(0.0), g.const(c.max_rpm))
+    thrusts = _thrust(g, c, corrected)
     total = g.op("ReduceSum", thrusts, g.const([1], np.int64), keepdims=1)
     expected_linear = g.op(
         "Sub", g.op("Mul", g.op("Mul", total, g.const(1.0 / c.mass)), seen["body_z"]), g.const([0.0, 0.0, c.gravity])

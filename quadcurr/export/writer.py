@@ -3,6 +3,7 @@ written whole or not at all, and checked against the policy before it is handed 
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import shutil
 import tempfile
@@ -52,6 +53,7 @@ def export_policy(
         "commit": git_commit(),
         "contract": contract.as_json(),
         "metadata": contract.metadata(),
+        "vehicle": dataclasses.asdict(vehicle),  # what `quadcurr evaluate controller=exported` flies it on
     }
     out.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix=f".{out.name}-", dir=out.parent) as staging_name:

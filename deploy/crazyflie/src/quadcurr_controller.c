@@ -84,7 +84,7 @@ void controllerOutOfTree(control_t *control, const setpoint_t *setpoint, const s
   if (!flying || period != last_period) {
     quadcurr_policy_step(&memory, policy_state, target, rpm);
     for (int i = 0; i < 4; ++i) {
-      forces[i] = quadcurr_normalized_force(rpm[i], QUADCURR_POLICY_KF, THRUST_MAX);
+      forces[i] = quadcurr_normalized_force(quadcurr_policy_thrust(rpm[i]), THRUST_MAX);
     }
     last_period = period;
     flying = true;

@@ -31,7 +31,7 @@ void quadcurr_state_from_estimate(const float quaternion_xyzw[4], const float po
   }
 }
 
-float quadcurr_normalized_force(float rpm, float kf, float thrust_max) {
-  const float force = kf * rpm * rpm / thrust_max;
+float quadcurr_normalized_force(float thrust, float thrust_max) {
+  const float force = thrust / thrust_max;
   return force < 0.0f ? 0.0f : (force > 1.0f ? 1.0f : force);
 }

@@ -10,7 +10,8 @@
 void quadcurr_state_from_estimate(const float quaternion_xyzw[4], const float position[3], const float velocity[3],
                                   const float gyro_deg_s[3], float state_out[12]);
 
-/* control->normalizedForces[i] for a motor speed: kf * rpm^2 / thrust_max, within [0, 1]. */
-float quadcurr_normalized_force(float rpm, float kf, float thrust_max);
+/* control->normalizedForces[i] for a motor's thrust in N (quadcurr_policy_thrust of its RPM, the
+ * curve the policy was trained on): thrust / thrust_max, within [0, 1]. */
+float quadcurr_normalized_force(float thrust, float thrust_max);
 
 #endif /* QUADCURR_CONVERT_H */
