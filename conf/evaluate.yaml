@@ -1,6 +1,6 @@
 # quadcurr evaluate: fly a scenario with a controller and score it (docs/specification.md §3).
 defaults:
-  - vehicle: cf2x
+  - optional vehicle: null  # null: the policy's own vehicle (a policy file naming none: cf2x); a PID: cf21
   - sim: default
   - scenario: robust
   - dynamics: nominal        # a fixed or sampled model mismatch for every scenario

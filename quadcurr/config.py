@@ -8,7 +8,10 @@ from quadcurr.configtools import build
 from quadcurr.sim.base import SimSettings
 from quadcurr.task.domains import InitDomain
 from quadcurr.task.settings import TaskSettings
-from quadcurr.vehicle import Vehicle
+from quadcurr.vehicle import Vehicle, load_vehicle
+
+DEFAULT_VEHICLE = "cf21"  # the Crazyflie that exists: what a controller flies unless told otherwise
+UNNAMED_VEHICLE = "cf2x"  # what every policy file that does not name its vehicle was trained on
 
 
 def load_environment(cfg: Any) -> tuple[Vehicle, SimSettings, TaskSettings]:
@@ -22,3 +25,14 @@ def load_environment(cfg: Any) -> tuple[Vehicle, SimSettings, TaskSettings]:
 
 def load_domain(values: Any, key: str) -> InitDomain:
     return build(InitDomain, values, key)
+
+
+def resolve_vehicle(values: Any, trained_on: Vehicle | None, has_policy: bool) -> Vehicle:
+    """The vehicle a command flies or exports: ``vehicle=`` when given (``values``), else the
+    one the policy was trained on (``trained_on``; a policy file that names none was trained
+    on cf2x), else (no policy: a PID) the default Crazyflie."""
+    if values is not None:
+        return build(Vehicle, values, "vehicle")
+    if trained_on is not None:
+        return trained_on
+    return load_vehicle(UNNAMED_VEHICLE if has_policy else DEFAULT_VEHICLE)

@@ -20,6 +20,7 @@ from quadcurr.task.dynamics import load_dynamics
 from quadcurr.task.observation import observe
 from quadcurr.task.observers import ObserverSettings, mixer_matrix
 from quadcurr.training.runner import train
+from quadcurr.vehicle import load_vehicle
 
 REGION_A = InitDomain(
     PositionRegion("cylinder", (0.0, 0.0, 1.0), 1.5, 0.0, 1.5), (-15, 15), (-15, 15), (-180, 180), (-1, 1), (-1, 1)
@@ -80,10 +81,10 @@ def test_policy_rejects_bad_states_and_files(smoke_run: Path, tmp_path: Path) ->
 
 def test_mixer_reproduces_the_simulators_thrust_and_yaw_torque(vehicle) -> None:
     rpm = np.array([14000.0, 15000.0, 13000.0, 16000.0])
-    force = vehicle.kf * rpm**2
+    force = 3.16e-10 * rpm**2  # cf2x: kf·rpm², km = 7.94e-12 N m/RPM²
     thrust, tau_x, tau_y, tau_z = mixer_matrix(vehicle) @ force
     assert thrust == pytest.approx(force.sum())
-    assert tau_z == pytest.approx(vehicle.km * (-(rpm[0] ** 2) + rpm[1] ** 2 - rpm[2] ** 2 + rpm[3] ** 2))
+    assert tau_z == pytest.approx(7.94e-12 * (-(rpm[0] ** 2) + rpm[1] ** 2 - rpm[2] ** 2 + rpm[3] ** 2))
     # motors 2, 3 sit at +y: more thrust there rolls the drone positively about x
     assert tau_x == pytest.approx(0.028 * (-force[0] - force[1] + force[2] + force[3]))
     assert tau_y == pytest.approx(0.028 * (-force[0] + force[1] + force[2] - force[3]))
@@ -142,7 +143,7 @@ def test_the_disturbance_observer_cancels_weak_motors_and_a_steady_force(compose
     ranges = load_dynamics(
         composer("evaluate", ["dynamics.thrust_scale=0.9", "dynamics.external_force_N=0.015"]).dynamics, "dynamics"
     )
-    mismatch = draw_mismatch(ranges, 20, 0, 240)
+    mismatch = draw_mismatch(ranges, 20, 0, 240, load_vehicle())
     settings = SimSettings(backend="vector")
     starts = REGION_A.sample(np.random.default_rng(5), 20)
     targets = np.tile([0.0, 0.0, 1.0, 0.0], (20, 1))
@@ -160,7 +161,7 @@ def test_the_torque_observer_cancels_unequal_motors(composer, vehicle) -> None:
     robust PID without the angular observer leaves a tilt and yaw offset that its integrators
     remove too slowly for most drones; with it nearly every drone meets the spec."""
     cfg = composer("evaluate", ["controller=pid_robust", "dynamics=nominal", "dynamics.thrust_scale=[0.9,1.1]"])
-    mismatch = draw_mismatch(load_dynamics(cfg.dynamics, "dynamics"), 30, 0, 240)
+    mismatch = draw_mismatch(load_dynamics(cfg.dynamics, "dynamics"), 30, 0, 240, load_vehicle())
     gains = {k: v for k, v in OmegaConf.to_container(cfg.controller).items() if k != "name"}
     settings = SimSettings(backend="vector")
     starts = REGION_A.sample(np.random.default_rng(7), 30)
@@ -180,7 +181,7 @@ def test_observers_let_the_nominal_policy_hold_thrust_and_weight_offsets(compose
     starts = REGION_A.sample(np.random.default_rng(3), 20)
     targets = np.tile([0.0, 0.0, 1.0, 0.0], (20, 1))
     for corner in ("dynamics.thrust_scale=0.9", "dynamics.mass_scale=1.2"):
-        mismatch = draw_mismatch(load_dynamics(composer("evaluate", [corner]).dynamics, "dynamics"), 20, 0, 240)
+        mismatch = draw_mismatch(load_dynamics(composer("evaluate", [corner]).dynamics, "dynamics"), 20, 0, 240, load_vehicle())
         success = {}
         for observed in (False, True):
             policy = load_policy()

@@ -340,7 +340,7 @@ def test_the_spec_check_flies_each_check_set_and_keeps_the_best_worst_case(compo
     train(cfg, tmp_path / "run")
     stage = load_plan(cfg).stages[0]
     assert [(d, n) for d, _, n in flown] == [(stage.domain, 4)] * 10
-    assert [dynamics.motor_tau_up_s for _, dynamics, _ in flown] == [(0.0, 0.0), (0.1, 0.1)] * 5
+    assert [dynamics.motor_tau_up_s for _, dynamics, _ in flown] == [None, (0.1, 0.1)] * 5  # None: the vehicle's own
     final = load_policy(tmp_path / "run" / "1_omega3" / "final.zip")
     for expected, got in zip(seen[1], final.weights):
         np.testing.assert_array_equal(expected, got)

@@ -6,9 +6,11 @@ so the evaluator, a user's own simulator or a real vehicle drive them the same w
 
 from __future__ import annotations
 
-from typing import Protocol
+from typing import Protocol, runtime_checkable
 
 import numpy as np
+
+from quadcurr.sim.perturbation import Perturbation
 
 
 class Controller(Protocol):
@@ -19,3 +21,11 @@ class Controller(Protocol):
 
     def __call__(self, states: np.ndarray, targets: np.ndarray) -> np.ndarray:
         """(N, 4) RPMs for (N, 12) ``states`` and (N, 4) ``targets``."""
+
+
+@runtime_checkable
+class KnowsDynamics(Protocol):
+    """A controller told each drone's true dynamics before a flight (the reference controller)."""
+
+    def know(self, truth: Perturbation | None) -> None:
+        """``truth``: how each drone differs from the model; None: not at all."""

@@ -42,7 +42,9 @@ class PolicyHeader:
     default_target: tuple[float, float, float, float]  # the training target (x, y, z, yaw rad)
     control_dt: float | None = None  # s between calls; what a policy with memory integrates over
     gravity: float | None = None  # m/s²; what a policy with a disturbance observer compares its lift with
-    vehicle: Vehicle | None = None  # the model a policy's motor correction (action.observers) expects
+    # the vehicle trained on (its motor correction, if any, models it); None in files from before
+    # headers named it
+    vehicle: Vehicle | None = None
 
 
 class LearnedPolicy:
@@ -88,6 +90,18 @@ class LearnedPolicy:
         action = replace(header.action, observers=settings)
         corrected = replace(header, action=action, vehicle=vehicle, control_dt=header.control_dt or control_dt)
         return LearnedPolicy(self.weights, self.biases, corrected)
+
+    @property
+    def vehicle(self) -> Vehicle | None:
+        """The vehicle this policy was trained on: its RPMs mean that vehicle's motors."""
+        return self.header.vehicle
+
+    def thrust(self, rpm: np.ndarray | Sequence[float]) -> np.ndarray:
+        """Thrust per motor in N of RPMs this policy commanded, through the thrust curve of the
+        vehicle it was trained on: what a firmware or another simulator needs to fly it."""
+        if self.header.vehicle is None:
+            raise PolicyLoadError("this policy file does not name its vehicle (it predates vehicles in policy headers)")
+        return self.header.vehicle.thrust.thrust(rpm)
 
     def reset(self, n: int) -> None:
         """Forget the memory (integral, previous action, disturbance estimate) and prepare for

@@ -35,7 +35,7 @@ def header_for(task: TaskSettings, vehicle: Vehicle, activation: str, bounded_me
         default_target=task.target.as_array(),
         control_dt=control_dt if task.observation.has_memory or task.action.observers is not None else None,
         gravity=vehicle.gravity if task.observation.disturbance_tau is not None else None,
-        vehicle=vehicle if task.action.observers is not None else None,
+        vehicle=vehicle,
     )
 
 

@@ -164,7 +164,7 @@ class PIDController:
             angular_accel -= self._torque_observer.estimate(omega_body)
         torque = angular_accel * self._inertia
         forces = np.concatenate([thrust[:, None], torque], axis=1) @ self._unmix.T
-        rpm = np.sqrt(np.maximum(forces, 0.0) / self.vehicle.kf)
+        rpm = self.vehicle.thrust.rpm(forces)
         if g.rpm_band is None:
             rpm = np.clip(rpm, 0.0, self.vehicle.max_rpm)
         else:
@@ -173,7 +173,7 @@ class PIDController:
         if self._disturbance is not None:
             # what these RPMs should do on the model with the attitude asked for, checked next
             # step: an inner loop that does not reach that attitude counts as a disturbance too
-            lift = self.vehicle.kf * np.sum(rpm**2, axis=1, keepdims=True) / self.vehicle.mass
+            lift = np.sum(self.vehicle.thrust.thrust(rpm), axis=1, keepdims=True) / self.vehicle.mass
             self._velocity, self._expected = s[:, 6:9].copy(), lift * desired_z - np.array([0.0, 0.0, gravity])
             self._disturbance.expecting[:] = True
         if self._torque_observer is not None:

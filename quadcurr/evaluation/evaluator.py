@@ -19,11 +19,13 @@ import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
 
+from quadcurr.config import resolve_vehicle
 from quadcurr.configtools import build, reject_unknown, to_plain
 from quadcurr.controllers import Controller
 from quadcurr.controllers.learned import LearnedPolicy
 from quadcurr.controllers.loading import load_policy
 from quadcurr.controllers.pid import PIDController, PIDGains
+from quadcurr.controllers.reference import ReferenceController, ReferenceWeights
 from quadcurr.errors import ConfigError
 from quadcurr.evaluation import plots
 from quadcurr.evaluation.flights import fly_plan
@@ -31,7 +33,7 @@ from quadcurr.evaluation.mismatch import mismatch_figure, perturbation_bins, per
 from quadcurr.evaluation.rollout import Flights, draw_mismatch
 from quadcurr.evaluation.scenarios import Scenario, load_scenario, mismatch_dynamics
 from quadcurr.evaluation.scoring import score_segments, summarize, summarize_groups
-from quadcurr.export.compiled import load_exported
+from quadcurr.export.compiled import exported_vehicle, load_exported
 from quadcurr.runfiles import SUMMARY_FILE
 from quadcurr.sim.base import SimSettings
 from quadcurr.task.dynamics import DynamicsRanges, load_dynamics
@@ -90,7 +92,6 @@ EVALUATE_KEYS = {
 def load_request(cfg: DictConfig) -> EvaluationRequest:
     """Validate everything — scenario, controller, policy file — before anything is flown."""
     reject_unknown(cfg, EVALUATE_KEYS, "")
-    vehicle = build(Vehicle, cfg.get("vehicle"), "vehicle")
     backend = cfg.get("backend")
     if backend not in ("pybullet", "vector"):
         raise ConfigError("backend", f"must be pybullet or vector, got {backend!r}")
@@ -102,13 +103,19 @@ def load_request(cfg: DictConfig) -> EvaluationRequest:
     controller_cfg = to_plain(cfg.get("controller")) or {}
     kind = controller_cfg.pop("name", None)
     policy = cfg.get("policy")
+    learned = load_policy(policy) if kind in ("ppo", "ppo_observed") else None
+    if learned is not None:
+        vehicle = resolve_vehicle(cfg.get("vehicle"), learned.vehicle, has_policy=True)
+    elif kind == "exported" and policy is not None:
+        vehicle = resolve_vehicle(cfg.get("vehicle"), exported_vehicle(policy), has_policy=True)
+    else:
+        vehicle = resolve_vehicle(cfg.get("vehicle"), None, has_policy=False)
     if kind == "ppo":
         if controller_cfg:
             raise ConfigError(f"controller.{next(iter(controller_cfg))}", "the ppo controller takes no settings")
-        controller: Controller = load_policy(policy)
+        controller: Controller = learned
     elif kind == "ppo_observed":
         settings = build(ObserverSettings, controller_cfg, "controller")
-        learned = load_policy(policy)
         if learned.header.action.observers is not None:
             raise ConfigError(
                 "controller", "this policy corrects its RPMs itself (trained with task.action.observers); use controller=ppo"
@@ -118,6 +125,10 @@ def load_request(cfg: DictConfig) -> EvaluationRequest:
         if policy is not None:
             raise ConfigError("policy", "controller=pid flies no policy; drop policy= or use controller=ppo")
         controller = PIDController(vehicle, build(PIDGains, controller_cfg, "controller"), sim.dt)
+    elif kind == "reference":
+        if policy is not None:
+            raise ConfigError("policy", "controller=reference flies no policy; drop policy=")
+        controller = ReferenceController(vehicle, build(ReferenceWeights, controller_cfg, "controller"), sim)
     elif kind == "exported":
         if controller_cfg:
             raise ConfigError(f"controller.{next(iter(controller_cfg))}", "the exported controller takes no settings")
@@ -125,7 +136,7 @@ def load_request(cfg: DictConfig) -> EvaluationRequest:
             raise ConfigError("policy", "controller=exported flies an export directory: policy=DIR from quadcurr export format=c")
         controller = load_exported(policy)
     else:
-        raise ConfigError("controller", f"unknown controller {kind!r}; choose ppo, ppo_observed, pid or exported")
+        raise ConfigError("controller", f"unknown controller {kind!r}; choose ppo, ppo_observed, pid, reference or exported")
     workers = check_positive(cfg.get("workers", 1), "workers")
     seed = cfg.get("seed", 0)
     if not isinstance(seed, int):
@@ -154,7 +165,7 @@ def check_positive(value: Any, key: str) -> int:
 def _fly(request: EvaluationRequest) -> tuple[Flights, pd.DataFrame]:
     plan = request.scenario.plan(request.seed, request.sim.dt, request.vehicle.mass)
     if request.dynamics is not None:
-        plan.mismatch = draw_mismatch(request.dynamics, len(plan.starts), request.seed, request.sim.physics_hz)
+        plan.mismatch = draw_mismatch(request.dynamics, len(plan.starts), request.seed, request.sim.physics_hz, request.vehicle)
     bar = None
     if request.progress:
         from tqdm import tqdm

@@ -7,10 +7,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quadcurr.controllers import Controller
+from quadcurr.controllers import Controller, KnowsDynamics
 from quadcurr.sim.base import Simulator
 from quadcurr.sim.perturbation import Perturbation
 from quadcurr.task.dynamics import DynamicsRanges, ObservationNoise
+from quadcurr.vehicle import Vehicle
 
 
 @dataclass(frozen=True)
@@ -55,7 +56,8 @@ def fly(
     ``targets`` is (N, 4) for a fixed target or (N, steps + 1, 4) for one per step.
     ``kicks`` maps a step index to (N, 3) velocity changes applied before that step: an
     impulse J gives Δv = J / m. ``mismatch``: how each drone differs from the model and the
-    noise on what the controller sees (the recorded states are the true ones).
+    noise on what the controller sees (the recorded states are the true ones); a controller that
+    :class:`KnowsDynamics` is told the perturbation, the noise it must still live with.
     """
     n = len(starts)
     targets = np.asarray(targets, dtype=np.float64)
@@ -66,6 +68,8 @@ def fly(
     if mismatch is not None:
         sim.set_perturbation(mismatch.perturbation)
     sim.reset(np.asarray(starts, dtype=np.float64))
+    if isinstance(controller, KnowsDynamics):
+        controller.know(None if mismatch is None else mismatch.perturbation)
     controller.reset(n)
     noise = None if mismatch is None else mismatch.observation_noise(steps + 1)
     states[:, 0] = sim.states()
@@ -82,10 +86,10 @@ def fly(
     return Flights(t, states, rpms, np.array(targets))
 
 
-def draw_mismatch(dynamics: DynamicsRanges, flights: int, seed: int, physics_hz: int) -> Mismatch | None:
-    """``flights`` draws from ``dynamics``, reproducible from ``seed`` (and independent of
+def draw_mismatch(dynamics: DynamicsRanges, flights: int, seed: int, physics_hz: int, vehicle: Vehicle) -> Mismatch | None:
+    """``flights`` draws from ``dynamics`` around ``vehicle``, reproducible from ``seed`` (and independent of
     the start states drawn from it); None when nothing is perturbed."""
     if dynamics.is_nominal:
         return None
     rng = np.random.default_rng([seed, 1])
-    return Mismatch(dynamics.sample(rng, flights, physics_hz), dynamics.noise, rng.integers(0, 2**63, flights))
+    return Mismatch(dynamics.sample(rng, flights, physics_hz, vehicle), dynamics.noise, rng.integers(0, 2**63, flights))

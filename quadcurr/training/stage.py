@@ -64,7 +64,7 @@ def spec_success_rate(
     sim = make_simulator(plan.vehicle, plan.sim, trials)
     starts = domain.sample(np.random.default_rng(EVAL_SEED), trials)
     targets = np.tile(np.asarray(stage.task.target.as_array()), (trials, 1))
-    mismatch = draw_mismatch(dynamics, trials, EVAL_SEED, plan.sim.physics_hz)
+    mismatch = draw_mismatch(dynamics, trials, EVAL_SEED, plan.sim.physics_hz, plan.vehicle)
     flights = fly(sim, policy, starts, targets, int(round(seconds / plan.sim.dt)), mismatch=mismatch)
     sim.close()
     results = trial_metrics(flights.t, flights.states, flights.targets)

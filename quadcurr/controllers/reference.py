@@ -1,0 +1,243 @@
+"""A reference controller that is told each drone's true dynamics: the frontier's yardstick.
+
+It answers whether a spread of vehicles can be flown to the spec at a control rate at all, or
+whether a controller is what falls short. Per drone it is given the true perturbation
+(:meth:`ReferenceController.know`, called by the rollout before the flight) and builds:
+
+- the exact equilibrium: per-motor RPMs whose thrusts carry the true weight against the true
+  constant force with zero torque on the true (unequal) motors, and the tilt that force needs;
+- a discrete-time model of one control period, linearized at that equilibrium the way the
+  simulators step (per physics step: motors, then semi-implicit Euler), with the motors'
+  first-order lag (the mean of the rising and falling time constants) and the latency as
+  commands still in the line;
+- an infinite-horizon LQR gain on that model, and an exact predictor of the hidden motor speeds
+  and queued commands (the true asymmetric lag and latency, driven by its own commands).
+
+The state it feeds back is expressed in the target's heading frame, so one gain serves every
+target yaw; far from the target the position and yaw errors are saturated so the linear law
+asks for no more tilt or turn than it can hold. It uses no integral: nothing about the drone
+is unknown to it, only the observation noise.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import solve_discrete_are
+
+from quadcurr.configtools import check
+from quadcurr.controllers.inputs import as_batch, batch_targets
+from quadcurr.sim.base import SimSettings
+from quadcurr.sim.perturbation import Perturbation
+from quadcurr.sim.rotations import wrap_angle, yaw_rotation
+from quadcurr.vehicle import Vehicle
+
+BODY = 12  # position, attitude error, velocity, angular velocity
+PHYSICAL = BODY + 4  # and the four motors' speeds
+
+
+@dataclass(frozen=True)
+class ReferenceWeights:
+    """LQR weights, each the inverse square of the deviation that costs one unit, and the
+    saturation of the errors fed back."""
+
+    position_m: float = 0.05
+    altitude_m: float = 0.05
+    tilt_rad: float = 0.1
+    yaw_rad: float = 0.05
+    velocity_mps: float = 0.3
+    rates_radps: float = 2.0
+    motor_share: float = 0.5  # a motor's deviation from its equilibrium, as a share of hover RPM
+    command_share: float = 0.2  # a command's deviation from the equilibrium, as a share of hover RPM
+    position_clip_m: float = 0.4  # the position error fed back, per horizontal norm and in z
+    yaw_clip_deg: float = 60.0
+
+    def __post_init__(self) -> None:
+        for name in ("position_m", "altitude_m", "tilt_rad", "yaw_rad", "velocity_mps", "rates_radps", "motor_share"):
+            check(getattr(self, name) > 0, name, f"must be positive, got {getattr(self, name)}")
+        for name in ("command_share", "position_clip_m", "yaw_clip_deg"):
+            check(getattr(self, name) > 0, name, f"must be positive, got {getattr(self, name)}")
+
+
+@dataclass(frozen=True)
+class DroneModel:
+    """One drone's equilibrium and its linear model of a control period."""
+
+    rpm: np.ndarray  # (4,) equilibrium motor RPMs
+    thrust_direction: np.ndarray  # (3,) world frame
+    transition: np.ndarray  # (Z, Z) augmented state → next augmented state
+    control: np.ndarray  # (Z, 4)
+    queued: int  # past control commands the latency keeps in the line
+
+
+def equilibrium(vehicle: Vehicle, truth: Perturbation, i: int) -> tuple[np.ndarray, np.ndarray]:
+    """Drone ``i``'s hover: per-motor RPMs and the world thrust vector they give (N)."""
+    mass = vehicle.mass * truth.mass_scale[i]
+    needed = mass * vehicle.gravity * np.array([0.0, 0.0, 1.0]) - truth.external_force_N[i]
+    scale = truth.thrust_scale[i]
+    xy = vehicle.motor_xy
+    gain = vehicle.torque_to_thrust * truth.torque_scale[i]
+    # rows: thrust, roll, pitch, yaw torque per unit of each motor's curve thrust
+    wrench = np.stack([scale, xy[:, 1] * scale, -xy[:, 0] * scale, vehicle.motor_spin * gain])
+    curve_thrust = np.linalg.solve(wrench, np.array([np.linalg.norm(needed), 0.0, 0.0, 0.0]))
+    return vehicle.thrust.rpm(curve_thrust), needed
+
+
+def physics_step_model(vehicle: Vehicle, truth: Perturbation, i: int, rpm: np.ndarray, sim: SimSettings) -> tuple[np.ndarray, np.ndarray]:
+    """(A, B) of one physics step at hover for the 16-state [p, attitude, v, ω, motors],
+    input the command the motors receive; the simulators' order: motors, then forces, then
+    velocities, then positions and attitude from the new velocities."""
+    dt = 1.0 / sim.physics_hz
+    alpha_up, alpha_down = truth.subset(np.array([i])).motor_alphas(dt)
+    alpha = 0.5 * (alpha_up[0] + alpha_down[0])
+    mass = vehicle.mass * truth.mass_scale[i]
+    inertia = np.asarray(vehicle.inertia) * truth.inertia_scale[i]
+    slope = truth.thrust_scale[i] * vehicle.thrust.slope(rpm)  # N per RPM per motor
+    curve_slope = vehicle.thrust.slope(rpm)
+    xy = vehicle.motor_xy
+    gain = vehicle.torque_to_thrust * truth.torque_scale[i]
+    force_z = slope / mass
+    torque = np.stack([xy[:, 1] * slope, -xy[:, 0] * slope, vehicle.motor_spin * gain * curve_slope]) / inertia[:, None]
+    g = np.sum(truth.thrust_scale[i] * vehicle.thrust.thrust(rpm)) / mass  # thrust acceleration at hover
+    keep = 1.0 - dt * sim.damping
+
+    # motors first: w' = (1 − α) w + α c; everything after sees w'
+    motor_a, motor_b = (1.0 - alpha) * np.eye(4), alpha * np.eye(4)
+    a, b = np.zeros((PHYSICAL, PHYSICAL)), np.zeros((PHYSICAL, 4))
+    a[12:, 12:], b[12:] = motor_a, motor_b
+    # ω' = keep·ω + dt·J⁻¹τ(w')
+    a[9:12, 9:12] = keep * np.eye(3)
+    a[9:12, 12:] = dt * torque @ motor_a
+    b[9:12] = dt * torque @ motor_b
+    # v' = keep·v + dt·(g·(θ, −φ) horizontally from the attitude before the step, thrust in z)
+    a[6:9, 6:9] = keep * np.eye(3)
+    a[6, 4], a[7, 3] = dt * g, -dt * g
+    a[8, 12:] = dt * force_z @ motor_a
+    b[8] = dt * force_z @ motor_b
+    # p' = p + dt·v', attitude' = attitude + dt·ω'
+    a[0:3] += np.eye(3, PHYSICAL) + dt * a[6:9]
+    b[0:3] = dt * b[6:9]
+    a[3:6] += np.eye(3, PHYSICAL, 3) + dt * a[9:12]
+    b[3:6] = dt * b[9:12]
+    return a, b
+
+
+def control_period_model(a: np.ndarray, b: np.ndarray, substeps: int, latency: int) -> tuple[np.ndarray, np.ndarray, int]:
+    """One control period of ``substeps`` physics steps whose commands arrive ``latency``
+    physics steps late: (F, G, m) for the augmented state [x, u_{k−1}, …, u_{k−m}]."""
+    queued = -(-latency // substeps)  # ceil
+    z = PHYSICAL + 4 * queued
+    # x as a linear function of [z; u_k]
+    x = np.zeros((PHYSICAL, z + 4))
+    x[:, :PHYSICAL] = np.eye(PHYSICAL)
+    for s in range(substeps):
+        late = max(0, -(-(latency - s) // substeps))  # control periods this command is behind
+        command = np.zeros((4, z + 4))
+        if late == 0:
+            command[:, z:] = np.eye(4)
+        else:
+            start = PHYSICAL + 4 * (late - 1)
+            command[:, start : start + 4] = np.eye(4)
+        x = a @ x + b @ command
+    full = np.zeros((z, z + 4))
+    full[:PHYSICAL] = x
+    if queued:
+        full[PHYSICAL : PHYSICAL + 4, z:] = np.eye(4)  # u_k becomes u_{k−1}
+        for j in range(1, queued):
+            full[PHYSICAL + 4 * j : PHYSICAL + 4 * j + 4, PHYSICAL + 4 * (j - 1) : PHYSICAL + 4 * j] = np.eye(4)
+    return full[:, :z], full[:, z:], queued
+
+
+class ReferenceController:
+    """LQR per drone on its true model; see the module docstring."""
+
+    name = "reference"
+
+    def __init__(self, vehicle: Vehicle, weights: ReferenceWeights, sim: SimSettings) -> None:
+        self.vehicle, self.weights, self.sim = vehicle, weights, sim
+        self._truth: Perturbation | None = None
+        self._gains: list[np.ndarray] = []
+        self._models: list[DroneModel] = []
+
+    def know(self, truth: Perturbation | None) -> None:
+        """The drones' true dynamics for the next flight (None: the model itself)."""
+        self._truth = truth
+
+    def reset(self, n: int) -> None:
+        truth = self._truth if self._truth is not None and len(self._truth) == n else Perturbation.nominal(n, self.vehicle)
+        self._active = truth
+        self._models = [self._model(truth, i) for i in range(n)]
+        self._gains = [self._gain(m) for m in self._models]
+        hover = self.vehicle.hover_rpm  # what a simulator's motors and line hold at a reset
+        self._motor = np.full((n, 4), hover)
+        self._line = [np.full((m.queued, 4), hover) for m in self._models]  # newest first
+        self._alphas = truth.motor_alphas(1.0 / self.sim.physics_hz)
+
+    def _model(self, truth: Perturbation, i: int) -> DroneModel:
+        rpm, needed = equilibrium(self.vehicle, truth, i)
+        a, b = physics_step_model(self.vehicle, truth, i, rpm, self.sim)
+        f, g, queued = control_period_model(a, b, self.sim.substeps, int(truth.latency_steps[i]))
+        direction = needed / np.linalg.norm(needed)
+        return DroneModel(rpm, direction, f, g, queued)
+
+    def _gain(self, model: DroneModel) -> np.ndarray:
+        w, hover = self.weights, self.vehicle.hover_rpm
+        body = [w.position_m] * 2 + [w.altitude_m] + [w.tilt_rad] * 2 + [w.yaw_rad] + [w.velocity_mps] * 3 + [w.rates_radps] * 3
+        scales = body + [w.motor_share * hover] * 4 + [w.command_share * hover] * (4 * model.queued)
+        q = np.diag(1.0 / np.square(scales))
+        r = np.eye(4) / (w.command_share * hover) ** 2
+        p = solve_discrete_are(model.transition, model.control, q, r)
+        g = model.control
+        return np.linalg.solve(r + g.T @ p @ g, g.T @ p @ model.transition)
+
+    def __call__(self, states: np.ndarray | Sequence[float], target: np.ndarray | Sequence[float]) -> np.ndarray:
+        batch, single = as_batch(states, 12, "state")
+        targets = batch_targets(target, len(batch))
+        if len(self._models) != len(batch):
+            self.reset(len(batch))
+        rpm = self._rpm(batch, targets)
+        return rpm[0] if single else rpm
+
+    def _deviation(self, s: np.ndarray, targets: np.ndarray) -> np.ndarray:
+        """(N, 12) the state's deviation from each drone's equilibrium in its target's heading frame."""
+        w = self.weights
+        yaw = targets[:, 3]
+        error = yaw_rotation(yaw, s[:, 0:3] - targets[:, :3])
+        horizontal = np.linalg.norm(error[:, :2], axis=1, keepdims=True)
+        error[:, :2] *= np.minimum(1.0, w.position_clip_m / np.maximum(horizontal, 1e-12))
+        error[:, 2] = np.clip(error[:, 2], -w.position_clip_m, w.position_clip_m)
+        direction = yaw_rotation(yaw, np.stack([m.thrust_direction for m in self._models]))
+        # R(φ, θ, 0)·ẑ = (cos φ sin θ, −sin φ, cos φ cos θ)
+        tilt = np.stack([np.arcsin(-direction[:, 1]), np.arctan2(direction[:, 0], direction[:, 2])], axis=1)
+        yaw_limit = np.radians(w.yaw_clip_deg)
+        yaw_error = np.clip(wrap_angle(s[:, 5] - yaw), -yaw_limit, yaw_limit)
+        attitude = np.concatenate([s[:, 3:5] - tilt, yaw_error[:, None]], axis=1)
+        # roll and pitch are measured about the drone's own heading; at the target's heading
+        # (where the gain holds) they are the same angles
+        return np.concatenate([error, attitude, yaw_rotation(yaw, s[:, 6:9]), yaw_rotation(yaw, s[:, 9:12])], axis=1)
+
+    def _rpm(self, s: np.ndarray, targets: np.ndarray) -> np.ndarray:
+        body = self._deviation(s, targets)
+        out = np.empty((len(s), 4))
+        for i, (model, gain) in enumerate(zip(self._models, self._gains)):
+            z = np.concatenate([body[i], self._motor[i] - model.rpm, (self._line[i] - model.rpm).ravel()])
+            out[i] = model.rpm - gain @ z
+        out = np.clip(out, 0.0, self.vehicle.max_rpm)
+        self._predict(out)
+        return out
+
+    def _predict(self, command: np.ndarray) -> None:
+        """Advance the motor speeds and the latency line by one control period of ``command``."""
+        up, down = self._alphas
+        substeps = self.sim.substeps
+        for i, model in enumerate(self._models):
+            latency = int(self._active.latency_steps[i])
+            for s in range(substeps):
+                late = max(0, -(-(latency - s) // substeps))
+                received = command[i] if late == 0 else self._line[i][late - 1]
+                alpha = np.where(received > self._motor[i], up[i], down[i])
+                self._motor[i] += alpha * (received - self._motor[i])
+            if model.queued:
+                self._line[i] = np.concatenate([command[i][None], self._line[i][:-1]])
