@@ -36,8 +36,12 @@ def evaluate(tmp_path: Path, *overrides: str) -> subprocess.CompletedProcess:
     )
 
 
+# conf/controller/pid.yaml's gains are cf2x's (instant motors): on cf21 they settle too slowly
+PID_VEHICLE = "vehicle=cf2x"
+
+
 def test_pid_robust_evaluation_writes_consistent_files(tmp_path: Path) -> None:
-    result = evaluate(tmp_path, "controller=pid", "scenario=robust", "trials=30")
+    result = evaluate(tmp_path, "controller=pid", PID_VEHICLE, "scenario=robust", "trials=30")
     assert result.returncode == 0, result.stderr
     out = tmp_path / "out"
     metrics = json.loads((out / "metrics.json").read_text())
@@ -69,7 +73,7 @@ def test_pid_robust_evaluation_writes_consistent_files(tmp_path: Path) -> None:
 
 
 def test_inspection_with_pid_reports_every_waypoint(tmp_path: Path) -> None:
-    result = evaluate(tmp_path, "controller=pid", "scenario=inspection", "backend=vector")
+    result = evaluate(tmp_path, "controller=pid", PID_VEHICLE, "scenario=inspection", "backend=vector")
     assert result.returncode == 0, result.stderr
     metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
     waypoints = metrics["waypoints"]

@@ -1,18 +1,20 @@
 # The real-Crazyflie curriculum: three_stage's stages flown on the vehicle as modelled (cf21:
 # its slow motors, weak yaw and thrust curve), with an integral of the position and yaw error
-# and the last four actions in what the policy observes, then Ω3 once more on the realistic
-# spread of stock Crazyflie 2.1s (conf/dynamics/realistic.yaml), a share of the drones flying
-# the model itself. That stage's spec checks fly the model and the spread and hand on the
-# policy whose worse set is best.
+# and the last four actions in what the policy observes. From Ω2 on every episode flies a
+# Crazyflie drawn from the realistic spread of stock Crazyflie 2.1s
+# (conf/dynamics/realistic.yaml), the spread growing with Ω2's domain from the model to all of
+# it; Ω3's spec checks fly the model and the spread and hand on the policy whose worse set is
+# best. An integral learnt on the model alone is never used: trained without offsets, such a
+# policy meets the spec on none of the spread.
 defaults:
   - /stage@stages.warmup: warmup_hover
   - /stage@stages.omega1: omega1_hover
   - /stage@stages.omega2: omega2_pose
+  - /dynamics@stages.omega2.dynamics: realistic
   - /stage@stages.omega3: omega3_velocity
-  - /stage@stages.realistic: omega3_velocity
-  - /dynamics@stages.realistic.dynamics: realistic
-  - /dynamics@stages.realistic.check_dynamics.model: nominal
-  - /dynamics@stages.realistic.check_dynamics.realistic: realistic
+  - /dynamics@stages.omega3.dynamics: realistic
+  - /dynamics@stages.omega3.check_dynamics.model: nominal
+  - /dynamics@stages.omega3.check_dynamics.realistic: realistic
 name: crazyflie
 warmup: true
 task:
@@ -31,8 +33,8 @@ stages:
       every: 100_000
       phases: [[position, attitude, yaw]]
       growing_out_of_bounds: truncate
-    stop: {max_timesteps: 3_000_000}
-  realistic:
+    stop: {max_timesteps: 4_000_000}
+  omega3:
     dynamics:
       nominal_share: 0.2
-    stop: {max_timesteps: 6_000_000}
+    stop: {max_timesteps: 10_000_000}

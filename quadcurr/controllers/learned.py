@@ -85,7 +85,7 @@ class LearnedPolicy:
         header = self.header
         if header.action.observers is not None:
             raise PolicyLoadError("this policy corrects its RPMs itself (trained with task.action.observers)")
-        if header.control_dt is not None and not np.isclose(header.control_dt, control_dt):
+        if not self.flies_at(control_dt):
             raise PolicyLoadError(f"the policy runs every {header.control_dt:g} s, not every {control_dt:g} s")
         action = replace(header.action, observers=settings)
         corrected = replace(header, action=action, vehicle=vehicle, control_dt=header.control_dt or control_dt)
@@ -95,6 +95,11 @@ class LearnedPolicy:
     def vehicle(self) -> Vehicle | None:
         """The vehicle this policy was trained on: its RPMs mean that vehicle's motors."""
         return self.header.vehicle
+
+    def flies_at(self, control_dt: float) -> bool:
+        """Whether it may be called every ``control_dt`` s: the period it was trained at (a
+        file from before headers named it: any)."""
+        return self.header.control_dt is None or bool(np.isclose(self.header.control_dt, control_dt))
 
     def thrust(self, rpm: np.ndarray | Sequence[float]) -> np.ndarray:
         """Thrust per motor in N of RPMs this policy commanded, through the thrust curve of the

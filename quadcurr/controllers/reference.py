@@ -13,10 +13,12 @@ whether a controller is what falls short. Per drone it is given the true perturb
 - an infinite-horizon LQR gain on that model, and an exact predictor of the hidden motor speeds
   and queued commands (the true asymmetric lag and latency, driven by its own commands).
 
-The state it feeds back is expressed in the target's heading frame, so one gain serves every
-target yaw; far from the target the position and yaw errors are saturated so the linear law
-asks for no more tilt or turn than it can hold. It uses no integral: nothing about the drone
-is unknown to it, only the observation noise.
+The state it feeds back is expressed in the drone's own heading frame, so one gain serves every
+heading; far from the target the position and yaw errors are saturated so the linear law
+asks for no more tilt or turn than it can hold. Nothing about the drone is unknown to it, yet it
+integrates the position and yaw errors near the target: observation noise through motors that
+rise faster than they fall pushes the mean thrust off the equilibrium, a bias no model of the
+mean removes.
 """
 
 from __future__ import annotations
@@ -43,22 +45,22 @@ class ReferenceWeights:
     """LQR weights, each the inverse square of the deviation that costs one unit, and the
     saturation of the errors fed back."""
 
-    position_m: float = 0.05
-    altitude_m: float = 0.05
+    position_m: float = 0.1
+    altitude_m: float = 0.1
     tilt_rad: float = 0.1
     yaw_rad: float = 0.05
     velocity_mps: float = 0.3
     rates_radps: float = 2.0
     motor_share: float = 0.5  # a motor's deviation from its equilibrium, as a share of hover RPM
-    command_share: float = 0.2  # a command's deviation from the equilibrium, as a share of hover RPM
+    command_share: float = 0.1  # a command's deviation from the equilibrium, as a share of hover RPM
     position_clip_m: float = 0.4  # the position error fed back, per horizontal norm and in z
     yaw_clip_deg: float = 60.0
+    integral_m_s: float = 0.2  # the integral of the position (m·s) and yaw (rad·s) errors
+    integral_zone_m: float = 0.1  # it integrates only this close to the target: no wind-up on the way in
 
     def __post_init__(self) -> None:
-        for name in ("position_m", "altitude_m", "tilt_rad", "yaw_rad", "velocity_mps", "rates_radps", "motor_share"):
-            check(getattr(self, name) > 0, name, f"must be positive, got {getattr(self, name)}")
-        for name in ("command_share", "position_clip_m", "yaw_clip_deg"):
-            check(getattr(self, name) > 0, name, f"must be positive, got {getattr(self, name)}")
+        for name, value in vars(self).items():
+            check(value > 0, name, f"must be positive, got {value}")
 
 
 @dataclass(frozen=True)
@@ -67,6 +69,7 @@ class DroneModel:
 
     rpm: np.ndarray  # (4,) equilibrium motor RPMs
     thrust_direction: np.ndarray  # (3,) world frame
+    yaw_part: np.ndarray  # (4, 4) projects a command deviation onto what only turns the drone
     transition: np.ndarray  # (Z, Z) augmented state → next augmented state
     control: np.ndarray  # (Z, 4)
     queued: int  # past control commands the latency keeps in the line
@@ -85,7 +88,9 @@ def equilibrium(vehicle: Vehicle, truth: Perturbation, i: int) -> tuple[np.ndarr
     return vehicle.thrust.rpm(curve_thrust), needed
 
 
-def physics_step_model(vehicle: Vehicle, truth: Perturbation, i: int, rpm: np.ndarray, sim: SimSettings) -> tuple[np.ndarray, np.ndarray]:
+def physics_step_model(
+    vehicle: Vehicle, truth: Perturbation, i: int, rpm: np.ndarray, sim: SimSettings
+) -> tuple[np.ndarray, np.ndarray]:
     """(A, B) of one physics step at hover for the 16-state [p, attitude, v, ω, motors],
     input the command the motors receive; the simulators' order: motors, then forces, then
     velocities, then positions and attitude from the new velocities."""
@@ -173,6 +178,7 @@ class ReferenceController:
         hover = self.vehicle.hover_rpm  # what a simulator's motors and line hold at a reset
         self._motor = np.full((n, 4), hover)
         self._line = [np.full((m.queued, 4), hover) for m in self._models]  # newest first
+        self._integral = np.zeros((n, 4))  # world x, y, z (m·s) and yaw (rad·s)
         self._alphas = truth.motor_alphas(1.0 / self.sim.physics_hz)
 
     def _model(self, truth: Perturbation, i: int) -> DroneModel:
@@ -180,17 +186,25 @@ class ReferenceController:
         a, b = physics_step_model(self.vehicle, truth, i, rpm, self.sim)
         f, g, queued = control_period_model(a, b, self.sim.substeps, int(truth.latency_steps[i]))
         direction = needed / np.linalg.norm(needed)
-        return DroneModel(rpm, direction, f, g, queued)
+        # the wrench per RPM of each motor: thrust, then roll, pitch and yaw torque
+        wrench = b[[8, 9, 10, 11]]
+        yaw_only = np.linalg.solve(wrench, np.eye(4)[:, 3:]) @ wrench[3:]
+        return DroneModel(rpm, direction, yaw_only, f, g, queued)
 
     def _gain(self, model: DroneModel) -> np.ndarray:
         w, hover = self.weights, self.vehicle.hover_rpm
         body = [w.position_m] * 2 + [w.altitude_m] + [w.tilt_rad] * 2 + [w.yaw_rad] + [w.velocity_mps] * 3 + [w.rates_radps] * 3
         scales = body + [w.motor_share * hover] * 4 + [w.command_share * hover] * (4 * model.queued)
-        q = np.diag(1.0 / np.square(scales))
+        q = np.diag(1.0 / np.square(scales + [w.integral_m_s] * 4))
         r = np.eye(4) / (w.command_share * hover) ** 2
-        p = solve_discrete_are(model.transition, model.control, q, r)
-        g = model.control
-        return np.linalg.solve(r + g.T @ p @ g, g.T @ p @ model.transition)
+        # the integral of the position and yaw errors over each control period
+        size = len(model.transition)
+        f = np.zeros((size + 4, size + 4))
+        f[:size, :size], f[size:, size:] = model.transition, np.eye(4)
+        f[size:, [0, 1, 2, 5]] = self.sim.dt * np.eye(4)
+        g = np.vstack([model.control, np.zeros((4, 4))])
+        p = solve_discrete_are(f, g, q, r)
+        return np.linalg.solve(r + g.T @ p @ g, g.T @ p @ f)
 
     def __call__(self, states: np.ndarray | Sequence[float], target: np.ndarray | Sequence[float]) -> np.ndarray:
         batch, single = as_batch(states, 12, "state")
@@ -201,32 +215,47 @@ class ReferenceController:
         return rpm[0] if single else rpm
 
     def _deviation(self, s: np.ndarray, targets: np.ndarray) -> np.ndarray:
-        """(N, 12) the state's deviation from each drone's equilibrium in its target's heading frame."""
+        """(N, 12) the state's deviation from each drone's equilibrium in the drone's own heading
+        frame, where its roll and pitch act: the linear model holds at any heading."""
         w = self.weights
-        yaw = targets[:, 3]
-        error = yaw_rotation(yaw, s[:, 0:3] - targets[:, :3])
+        heading = s[:, 5]
+        error = yaw_rotation(heading, s[:, 0:3] - targets[:, :3])
         horizontal = np.linalg.norm(error[:, :2], axis=1, keepdims=True)
         error[:, :2] *= np.minimum(1.0, w.position_clip_m / np.maximum(horizontal, 1e-12))
         error[:, 2] = np.clip(error[:, 2], -w.position_clip_m, w.position_clip_m)
-        direction = yaw_rotation(yaw, np.stack([m.thrust_direction for m in self._models]))
+        direction = yaw_rotation(heading, np.stack([m.thrust_direction for m in self._models]))
         # R(φ, θ, 0)·ẑ = (cos φ sin θ, −sin φ, cos φ cos θ)
         tilt = np.stack([np.arcsin(-direction[:, 1]), np.arctan2(direction[:, 0], direction[:, 2])], axis=1)
         yaw_limit = np.radians(w.yaw_clip_deg)
-        yaw_error = np.clip(wrap_angle(s[:, 5] - yaw), -yaw_limit, yaw_limit)
+        yaw_error = np.clip(wrap_angle(heading - targets[:, 3]), -yaw_limit, yaw_limit)
         attitude = np.concatenate([s[:, 3:5] - tilt, yaw_error[:, None]], axis=1)
-        # roll and pitch are measured about the drone's own heading; at the target's heading
-        # (where the gain holds) they are the same angles
-        return np.concatenate([error, attitude, yaw_rotation(yaw, s[:, 6:9]), yaw_rotation(yaw, s[:, 9:12])], axis=1)
+        return np.concatenate([error, attitude, yaw_rotation(heading, s[:, 6:9]), yaw_rotation(heading, s[:, 9:12])], axis=1)
 
     def _rpm(self, s: np.ndarray, targets: np.ndarray) -> np.ndarray:
         body = self._deviation(s, targets)
+        integral = np.concatenate([yaw_rotation(s[:, 5], self._integral[:, :3]), self._integral[:, 3:]], axis=1)
         out = np.empty((len(s), 4))
         for i, (model, gain) in enumerate(zip(self._models, self._gains)):
-            z = np.concatenate([body[i], self._motor[i] - model.rpm, (self._line[i] - model.rpm).ravel()])
-            out[i] = model.rpm - gain @ z
-        out = np.clip(out, 0.0, self.vehicle.max_rpm)
+            z = np.concatenate([body[i], self._motor[i] - model.rpm, (self._line[i] - model.rpm).ravel(), integral[i]])
+            out[i] = self._allocate(model, -gain @ z)
         self._predict(out)
+        self._integrate(s, targets)
         return out
+
+    def _integrate(self, s: np.ndarray, targets: np.ndarray) -> None:
+        error = np.concatenate([s[:, :3] - targets[:, :3], wrap_angle(s[:, 5:6] - targets[:, 3:4])], axis=1)
+        near = np.linalg.norm(error[:, :3], axis=1) < self.weights.integral_zone_m
+        self._integral[near] += self.sim.dt * error[near]
+
+    def _allocate(self, model: DroneModel, deviation: np.ndarray) -> np.ndarray:
+        """The commanded RPMs, yaw given up first where the motors cannot give everything:
+        thrust and tilt keep a drone in the air, the heading can wait (weak yaw authority
+        would otherwise saturate the motors and flip it)."""
+        turn = model.yaw_part @ deviation
+        rest = model.rpm + deviation - turn
+        room = np.where(turn > 0, self.vehicle.max_rpm - rest, rest) / np.maximum(np.abs(turn), 1e-9)
+        share = float(np.clip(np.min(room), 0.0, 1.0))
+        return np.clip(rest + share * turn, 0.0, self.vehicle.max_rpm)
 
     def _predict(self, command: np.ndarray) -> None:
         """Advance the motor speeds and the latency line by one control period of ``command``."""

@@ -89,8 +89,9 @@ EVALUATE_KEYS = {
 }
 
 
-def load_request(cfg: DictConfig) -> EvaluationRequest:
-    """Validate everything — scenario, controller, policy file — before anything is flown."""
+def load_request(cfg: DictConfig, check_rate: bool = True) -> EvaluationRequest:
+    """Validate everything — scenario, controller, policy file, the policy's control rate
+    (unless ``check_rate`` is off: the caller skips what does not fit) — before anything is flown."""
     reject_unknown(cfg, EVALUATE_KEYS, "")
     backend = cfg.get("backend")
     if backend not in ("pybullet", "vector"):
@@ -106,6 +107,10 @@ def load_request(cfg: DictConfig) -> EvaluationRequest:
     learned = load_policy(policy) if kind in ("ppo", "ppo_observed") else None
     if learned is not None:
         vehicle = resolve_vehicle(cfg.get("vehicle"), learned.vehicle, has_policy=True)
+        if check_rate and not learned.flies_at(sim.dt):
+            raise ConfigError(
+                "sim.control_hz", f"the policy was trained at {1 / learned.header.control_dt:g} Hz, not {sim.control_hz} Hz"
+            )
     elif kind == "exported" and policy is not None:
         vehicle = resolve_vehicle(cfg.get("vehicle"), exported_vehicle(policy), has_policy=True)
     else:

@@ -5,10 +5,15 @@ vehicle:
   - 1.395e-05
   - 1.436e-05
   - 2.173e-05
-  kf: 3.16e-10
-  km: 7.94e-12
+  thrust:
+    quadratic: 3.16e-10
+    linear: 0.0
+    constant: 0.0
+  torque_to_thrust: 0.02512658227848101
+  max_rpm: 21702.64377525105
+  motor_tau_up_s: 0.0
+  motor_tau_down_s: 0.0
   gravity: 9.8
-  thrust_to_weight: 2.25
   motors:
   - x: 0.028
     'y': -0.028
@@ -111,15 +116,14 @@ dynamics:
   thrust_scale:
   - 1.0
   - 1.0
+  common_thrust_scale:
+  - 1.0
+  - 1.0
   torque_scale:
   - 1.0
   - 1.0
-  motor_tau_up_s:
-  - 0.0
-  - 0.0
-  motor_tau_down_s:
-  - 0.0
-  - 0.0
+  motor_tau_up_s: null
+  motor_tau_down_s: null
   latency_s:
   - 0.0
   - 0.0
