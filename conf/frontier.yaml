@@ -7,6 +7,7 @@ defaults:
   - /dynamics@sets.stress: stress
   - /controller@controllers.ppo: ppo
   - /controller@controllers.pid: pid
+  - /controller@controllers.pid_robust: pid_robust
   - /controller@controllers.reference: reference
   - _self_
   - override scenario: mismatch

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from domains import REGION_A
 from omegaconf import OmegaConf
 from stable_baselines3 import PPO
 
@@ -15,16 +16,11 @@ from quadcurr.errors import ControllerInputError, PolicyLoadError
 from quadcurr.evaluation.metrics import trial_metrics
 from quadcurr.evaluation.rollout import draw_mismatch, fly
 from quadcurr.sim import SimSettings, make_simulator
-from quadcurr.task.domains import InitDomain, PositionRegion
 from quadcurr.task.dynamics import load_dynamics
 from quadcurr.task.observation import observe
 from quadcurr.task.observers import ObserverSettings, mixer_matrix
 from quadcurr.training.runner import train
 from quadcurr.vehicle import load_vehicle
-
-REGION_A = InitDomain(
-    PositionRegion("cylinder", (0.0, 0.0, 1.0), 1.5, 0.0, 1.5), (-15, 15), (-15, 15), (-180, 180), (-1, 1), (-1, 1)
-)
 
 
 @pytest.fixture(scope="module")

@@ -6,26 +6,18 @@ import dataclasses
 
 import numpy as np
 import pytest
+from domains import OMEGA3
 from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 from quadcurr.envs.gym_env import QuadStabilizationEnv
 from quadcurr.envs.vec_env import QuadVecEnv
 from quadcurr.sim import SimSettings
-from quadcurr.task.domains import InitDomain, PositionRegion
 from quadcurr.task.observation import ObservationSettings
 from quadcurr.task.settings import TaskSettings
 from quadcurr.vehicle import load_vehicle
 
 AT_TARGET = np.array([0.0, 0.0, 1.0] + [0.0] * 9)
-OMEGA3 = InitDomain(
-    position=PositionRegion("cylinder", (0.0, 0.0, 1.0), radius=2.0, height=2.0),
-    roll_deg=(-15, 15),
-    pitch_deg=(-15, 15),
-    yaw_deg=(-180, 180),
-    linear_velocity=(-1, 1),
-    angular_velocity=(-1, 1),
-)
 
 
 def make_env(backend: str = "vector", **task_overrides) -> QuadStabilizationEnv:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from domains import REGION_A
 
 from quadcurr.configtools import build
 from quadcurr.controllers.reference import (
@@ -18,15 +19,11 @@ from quadcurr.evaluation.metrics import trial_metrics
 from quadcurr.evaluation.rollout import draw_mismatch, fly
 from quadcurr.sim import SimSettings, make_simulator
 from quadcurr.sim.perturbation import Perturbation
-from quadcurr.task.domains import InitDomain, PositionRegion
 from quadcurr.task.dynamics import load_dynamics
 from quadcurr.vehicle import load_vehicle
 
 CF21 = load_vehicle("cf21")
 SETTINGS = SimSettings(backend="vector")
-REGION_A = InitDomain(
-    PositionRegion("cylinder", (0.0, 0.0, 1.0), 1.5, 0.0, 1.5), (-15, 15), (-15, 15), (-180, 180), (-1, 1), (-1, 1)
-)
 
 
 def realistic_dynamics():

@@ -9,21 +9,12 @@ from pathlib import Path
 import numpy as np
 import pybullet as p
 import pytest
+from domains import OMEGA3
 
 from quadcurr.sim import SimSettings, make_simulator
 from quadcurr.sim.agreement import backend_agreement
 from quadcurr.sim.rotations import euler_rates, euler_to_matrix, euler_to_quat, quat_to_euler
-from quadcurr.task.domains import InitDomain, PositionRegion
 from quadcurr.vehicle import Motor, Vehicle
-
-OMEGA3 = InitDomain(
-    position=PositionRegion("cylinder", (0.0, 0.0, 1.0), radius=2.0, height=2.0),
-    roll_deg=(-15, 15),
-    pitch_deg=(-15, 15),
-    yaw_deg=(-180, 180),
-    linear_velocity=(-1, 1),
-    angular_velocity=(-1, 1),
-)
 
 
 def fly(vehicle: Vehicle, settings: SimSettings, start: np.ndarray, rpm: np.ndarray, steps: int) -> np.ndarray:

@@ -7,22 +7,14 @@ import dataclasses
 
 import numpy as np
 import pytest
+from domains import OMEGA3
 
 from quadcurr.config import load_environment
 from quadcurr.errors import ConfigError
 from quadcurr.sim import SimSettings, make_simulator
 from quadcurr.sim.agreement import backend_agreement
-from quadcurr.task.domains import InitDomain, PositionRegion
 from quadcurr.vehicle import ThrustCurve, Vehicle, load_vehicle
 
-OMEGA3 = InitDomain(
-    position=PositionRegion("cylinder", (0.0, 0.0, 1.0), radius=2.0, height=2.0),
-    roll_deg=(-15, 15),
-    pitch_deg=(-15, 15),
-    yaw_deg=(-180, 180),
-    linear_velocity=(-1, 1),
-    angular_velocity=(-1, 1),
-)
 NO_DAMPING = SimSettings(damping=0.0, ground=False)
 
 
