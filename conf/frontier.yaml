@@ -8,6 +8,7 @@ defaults:
   - /controller@controllers.ppo: ppo
   - /controller@controllers.pid: pid
   - /controller@controllers.pid_robust: pid_robust
+  - /controller@controllers.lqr: lqr
   - /controller@controllers.reference: reference
   - _self_
   - override scenario: mismatch

@@ -129,3 +129,15 @@ def test_the_frontier_rejects_spreads_outside_zero_to_one(composer) -> None:
 
     with pytest.raises(ConfigError, match="spreads"):
         frontier_points(composer("frontier", ["spreads=[0.0,1.5]"]))
+
+
+def test_the_lqr_keeps_to_the_model_when_told_the_truth() -> None:
+    truth = realistic(3, seed=2)
+    told = ReferenceController(CF21, ReferenceWeights(), SETTINGS)
+    blind = ReferenceController(CF21, ReferenceWeights(), SETTINGS, told_truth=False)
+    for controller in (told, blind):
+        controller.know(truth)
+        controller.reset(3)
+    assert blind.name == "lqr" and told.name == "reference"
+    assert np.allclose([m.rpm for m in blind._models], CF21.hover_rpm)
+    assert not np.allclose([m.rpm for m in told._models], CF21.hover_rpm)

@@ -156,19 +156,21 @@ def control_period_model(a: np.ndarray, b: np.ndarray, substeps: int, latency: i
 
 
 class ReferenceController:
-    """LQR per drone on its true model; see the module docstring."""
+    """LQR per drone on its true model; see the module docstring. With ``told_truth`` off it
+    is the same LQR on the vehicle's model alone (``controller=lqr``): a deployable model-based
+    controller, what the truth is worth."""
 
-    name = "reference"
-
-    def __init__(self, vehicle: Vehicle, weights: ReferenceWeights, sim: SimSettings) -> None:
-        self.vehicle, self.weights, self.sim = vehicle, weights, sim
+    def __init__(self, vehicle: Vehicle, weights: ReferenceWeights, sim: SimSettings, told_truth: bool = True) -> None:
+        self.vehicle, self.weights, self.sim, self.told_truth = vehicle, weights, sim, told_truth
+        self.name = "reference" if told_truth else "lqr"
         self._truth: Perturbation | None = None
         self._gains: list[np.ndarray] = []
         self._models: list[DroneModel] = []
 
     def know(self, truth: Perturbation | None) -> None:
-        """The drones' true dynamics for the next flight (None: the model itself)."""
-        self._truth = truth
+        """The drones' true dynamics for the next flight (None: the model itself); an LQR not
+        told the truth keeps to the model."""
+        self._truth = truth if self.told_truth else None
 
     def reset(self, n: int) -> None:
         truth = self._truth if self._truth is not None and len(self._truth) == n else Perturbation.nominal(n, self.vehicle)

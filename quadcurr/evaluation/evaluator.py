@@ -130,10 +130,11 @@ def load_request(cfg: DictConfig, check_rate: bool = True) -> EvaluationRequest:
         if policy is not None:
             raise ConfigError("policy", "controller=pid flies no policy; drop policy= or use controller=ppo")
         controller = PIDController(vehicle, build(PIDGains, controller_cfg, "controller"), sim.dt)
-    elif kind == "reference":
+    elif kind in ("reference", "lqr"):
         if policy is not None:
-            raise ConfigError("policy", "controller=reference flies no policy; drop policy=")
-        controller = ReferenceController(vehicle, build(ReferenceWeights, controller_cfg, "controller"), sim)
+            raise ConfigError("policy", f"controller={kind} flies no policy; drop policy=")
+        weights = build(ReferenceWeights, controller_cfg, "controller")
+        controller = ReferenceController(vehicle, weights, sim, told_truth=kind == "reference")
     elif kind == "exported":
         if controller_cfg:
             raise ConfigError(f"controller.{next(iter(controller_cfg))}", "the exported controller takes no settings")
@@ -141,7 +142,7 @@ def load_request(cfg: DictConfig, check_rate: bool = True) -> EvaluationRequest:
             raise ConfigError("policy", "controller=exported flies an export directory: policy=DIR from quadcurr export format=c")
         controller = load_exported(policy)
     else:
-        raise ConfigError("controller", f"unknown controller {kind!r}; choose ppo, ppo_observed, pid, reference or exported")
+        raise ConfigError("controller", f"unknown controller {kind!r}; choose ppo, ppo_observed, pid, reference, lqr or exported")
     workers = check_positive(cfg.get("workers", 1), "workers")
     seed = cfg.get("seed", 0)
     if not isinstance(seed, int):
