@@ -90,7 +90,7 @@ def measure(cfg: DictConfig, report: Callable[[str], None] = print) -> pd.DataFr
 
 def frontier_figure(table: pd.DataFrame, path: Path) -> None:
     """Success against spread, a line per controller and rate."""
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+    fig, ax = plt.subplots(figsize=(9.5, 4.5))
     styles = {rate: style for rate, style in zip(sorted(table["control_hz"].unique()), ["-", "--", ":", "-."] * 4)}
     colors = {name: plt.get_cmap("tab10")(i) for i, name in enumerate(dict.fromkeys(table["controller"]))}
     for (controller, rate), line in table.groupby(["controller", "control_hz"], sort=False):
@@ -110,7 +110,7 @@ def frontier_figure(table: pd.DataFrame, path: Path) -> None:
     ax.set_ylabel("met the spec (%)")
     ax.set_ylim(0, 102)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="lower left")
+    ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5))
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
