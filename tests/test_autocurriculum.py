@@ -158,6 +158,18 @@ def test_phases_grow_one_group_of_the_domain_after_the_other(composer, tmp_path:
     assert start_distribution(stage.auto, stage.domain, stage.dynamics, 1.0)[0] == stage.domain
 
 
+def test_with_no_phases_only_the_mismatch_spread_grows(composer, tmp_path: Path) -> None:
+    from quadcurr.training.autocurriculum import start_distribution
+
+    overrides = ("curriculum.stages.auto.autocurriculum.phases=[]", "dynamics.mass_scale=[0.8,1.2]")
+    stage = load_plan(auto_cfg(composer, tmp_path, *overrides)).stages[0]
+    assert stage.auto is not None
+    domain, dynamics = start_distribution(stage.auto, stage.domain, stage.dynamics, 0.25)
+    assert domain == stage.domain
+    assert dynamics.spread == pytest.approx(0.25 * stage.dynamics.spread)
+    assert dynamics.effective("mass_scale") == pytest.approx((0.95, 1.05))
+
+
 def test_the_rule_moves_by_one_step_within_zero_and_one() -> None:
     rule = AutoCurriculum(step=0.25, raise_at=0.9, lower_at=0.5)
     assert rule.next_difficulty(0.5, 0.9) == 0.75

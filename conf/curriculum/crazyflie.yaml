@@ -1,25 +1,26 @@
 # The real-Crazyflie curriculum: three_stage's stages flown on the vehicle as modelled (cf21:
-# its slow motors, weak yaw and thrust curve), with an integral of the position and yaw error
-# and the last four actions in what the policy observes. From Ω2 on every episode flies a
-# Crazyflie drawn from the realistic spread of stock Crazyflie 2.1s
-# (conf/dynamics/realistic.yaml), the spread growing with Ω2's domain from the model to all of
-# it; Ω3's spec checks fly the model and the spread and hand on the policy whose worse set is
-# best. An integral learnt on the model alone is never used: trained without offsets, such a
-# policy meets the spec on none of the spread.
+# its slow motors, weak yaw and thrust curve), then Ω3 once more while the spread of stock
+# Crazyflie 2.1s (conf/dynamics/realistic.yaml) grows from the model to all of it. The policy
+# observes an integral of the position and yaw error and its last four actions; disturbance
+# observers correct its RPMs for the thrust and torque the model did not predict (the drone's
+# weight, battery, unequal motors). The last stage's spec checks fly the model and the spread
+# and hand on the policy whose worse set is best. Measured in docs/crazyflie-2026-12-20.md.
 defaults:
   - /stage@stages.warmup: warmup_hover
   - /stage@stages.omega1: omega1_hover
   - /stage@stages.omega2: omega2_pose
-  - /dynamics@stages.omega2.dynamics: realistic
   - /stage@stages.omega3: omega3_velocity
-  - /dynamics@stages.omega3.dynamics: realistic
-  - /dynamics@stages.omega3.check_dynamics.model: nominal
-  - /dynamics@stages.omega3.check_dynamics.realistic: realistic
+  - /stage@stages.realistic: omega3_velocity
+  - /dynamics@stages.realistic.dynamics: realistic
+  - /dynamics@stages.realistic.check_dynamics.model: nominal
+  - /dynamics@stages.realistic.check_dynamics.realistic: realistic
 name: crazyflie
 warmup: true
 task:
+  action:
+    observers: {lift_tau: 0.3, torque_tau: 0.3, motor_tau: 0.15}  # motor_tau: cf21's 0.108–0.136 s and the spread's
   observation:
-    integral_gain: 2.0      # 1/(m·s): the integral removes the thrust, mass and force offsets
+    integral_gain: 2.0      # 1/(m·s): the integral removes what the observers leave (a horizontal force)
     integral_zone: 0.1      # m: it integrates only near the target (no wind-up on the way in)
     integral_limit: 0.3     # m·s
     previous_action: true
@@ -33,8 +34,12 @@ stages:
       every: 100_000
       phases: [[position, attitude, yaw]]
       growing_out_of_bounds: truncate
-    stop: {max_timesteps: 4_000_000}
-  omega3:
+    stop: {max_timesteps: 3_000_000}
+  realistic:
+    autocurriculum:
+      step: 0.1
+      every: 100_000
+      phases: []            # the whole Ω3 domain from the start; only the spread grows
     dynamics:
       nominal_share: 0.2
-    stop: {max_timesteps: 10_000_000}
+    stop: {max_timesteps: 8_000_000}

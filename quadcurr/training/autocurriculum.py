@@ -5,7 +5,8 @@ A difficulty d ∈ [0, 1] scales the stage's (target) domain towards rest at its
 position region, attitude and velocity ranges × d (:meth:`InitDomain.scaled`) — and the spread
 of its model mismatch × d; ``phases`` can grow the parts one group after the other (say
 positions and yaws first, attitudes and velocities second, the order of Ω2 → Ω3), and a part
-in no group starts at the target's full range. Every ``every`` samples the policy flies ``trials`` deterministic
+in no group starts at the target's full range (no groups at all: the spread of the mismatch
+grows alone, every start from the whole domain). Every ``every`` samples the policy flies ``trials`` deterministic
 starts from the *current* domain and is scored by the spec: at or above ``raise_at`` of them
 meeting it, d rises by ``step``; below ``lower_at`` (a collapse) it falls back by ``step``.
 At d = 1 the stage's own spec check (the budget's 1024 flights) takes over, as for any stage:
@@ -35,7 +36,8 @@ class AutoCurriculum:
     every: int = 100_000  # samples between checks below full difficulty
     trials: int = 256  # flights per check below full difficulty
     # the parts of the domain the difficulty grows, one group after the other: with K groups,
-    # group k grows over d in [k/K, (k+1)/K]; a part in no group starts at full range
+    # group k grows over d in [k/K, (k+1)/K]; a part in no group starts at full range; none:
+    # only the mismatch spread grows
     phases: tuple[tuple[str, ...], ...] = (DOMAIN_PARTS,)
     # the share of training starts drawn from the full target domain whatever d is (far starts
     # seen early); the checks still fly the current domain alone
@@ -54,7 +56,7 @@ class AutoCurriculum:
         check(0 <= self.target_share < 1, "target_share", f"must lie in [0, 1), got {self.target_share}")
         named = [part for phase in self.phases for part in phase]
         check(
-            len(self.phases) > 0 and all(self.phases) and set(named) <= set(DOMAIN_PARTS) and len(set(named)) == len(named),
+            all(self.phases) and set(named) <= set(DOMAIN_PARTS) and len(set(named)) == len(named),
             "phases",
             f"must be groups naming each of {', '.join(DOMAIN_PARTS)} at most once, got {[list(p) for p in self.phases]}",
         )
