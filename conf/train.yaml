@@ -28,13 +28,13 @@ objective:                # what the job returns to a sweeper (Optuna tunes on i
   seeds: null             # a list: train once per seed, return their aggregate (one trial, several seeds)
   aggregate: median       # median | worst (the most samples, the lowest success): every seed must hold
 
-# Learning-side choices (measured: docs/results-2026-12-14.md); the reward and the stages
+# Learning-side choices (measured: docs/notes/results-2026-12-14.md); the reward and the stages
 # stay the paper's.
 task:
   reward_scale: 0.01      # the learner sees R/100; ECR is logged unscaled
   observation:
     kind: heading         # target-relative, in the drone's heading frame
-    clip_position: 1.0    # m; at 0.3 far starts cruise in at ~0.5 m/s and settle too late (docs/hover-pin-2026-12-18.md)
+    clip_position: 1.0    # m; at 0.3 far starts cruise in at ~0.5 m/s and settle too late (docs/notes/hover-pin-2026-12-18.md)
   action:
     scale: 0.2            # ±20 % RPM around hover (the paper's stack: ±5 %)
   out_of_bounds: terminate  # as truncations (bootstrapped) PPO learned to leave the region …

@@ -4,7 +4,7 @@
 # sets) by the worst of nine scores (dynamics nominal, weak_motors, strong_motors, heavy,
 # slow_motors, latency_40ms, noisy_estimate and `scenario=mismatch scenario.held_out.spread=0.5`;
 # 60 trials each, vector backend, seed 0); measured on other draws in
-# docs/robustness-2026-12-15.md.
+# docs/notes/robustness-2026-12-15.md.
 defaults:
   - pid
   - _self_

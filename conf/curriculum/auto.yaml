@@ -19,7 +19,7 @@ stages:
       phases: [[position, attitude, yaw, velocity]]  # what grows, group after group; the rest start full
       target_share: 0.0   # training starts from the full target domain at any d (checks: the current domain)
       # while d < 1 leaving the exploration region truncates (as in the warm-up and Ω1); at d = 1
-      # it terminates, as Ω3's task does (docs/auto-curriculum-2026-12-17.md)
+      # it terminates, as Ω3's task does (docs/notes/auto-curriculum-2026-12-17.md)
       growing_out_of_bounds: truncate
     task:
       out_of_bounds: terminate  # at d = 1 (Ω3's)

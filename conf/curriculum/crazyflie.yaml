@@ -4,7 +4,7 @@
 # observes an integral of the position and yaw error and its last four actions; disturbance
 # observers correct its RPMs for the thrust and torque the model did not predict (the drone's
 # weight, battery, unequal motors). The last stage's spec checks fly the model and the spread
-# and hand on the policy whose worse set is best. Measured in docs/crazyflie-2026-12-20.md.
+# and hand on the policy whose worse set is best. Measured in docs/notes/crazyflie-2026-12-20.md.
 defaults:
   - /stage@stages.warmup: warmup_hover
   - /stage@stages.omega1: omega1_hover

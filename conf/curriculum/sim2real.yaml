@@ -1,4 +1,4 @@
-# Towards a real Crazyflie (experimental; docs/robustness-2026-12-17.md): three_stage's stages
+# Towards a real Crazyflie (experimental; docs/notes/robustness-2026-12-17.md): three_stage's stages
 # on the model; Ω3 once more with the onboard estimate's noise (its checks: the model and the
 # noise), because the memory stage mostly keeps the noise robustness it starts with; then Ω3
 # again with the observers correcting the RPMs (thrust, weight, unequal motors), the last four

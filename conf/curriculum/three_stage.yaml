@@ -13,7 +13,7 @@ stages:
   warmup:
     enabled: ${curriculum.warmup}
   omega2:
-    # Not in the paper (docs/time-to-spec-2026-12-18.md): Ω2's start domain grows from hover at
+    # Not in the paper (docs/notes/time-to-spec-2026-12-18.md): Ω2's start domain grows from hover at
     # the target to the whole of Ω2 by measured success, the rule of `curriculum=auto`
     # (training/autocurriculum.py), positions and attitudes together. Fixed Ω2 as in the paper:
     # `'~curriculum.stages.omega2.autocurriculum'`.

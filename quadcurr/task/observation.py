@@ -35,7 +35,7 @@ same code in training and in the deployed controller, reset at every episode:
 sees them (gain min(1, dt/τ) per step towards the measurement, started at the first
 measurement after a reset): the attitude's noise, turned into thrust tilt by the policy, keeps
 a drone jittering around its target. Alone it is a first-order low-pass, which trades the
-noise for lag (docs/robustness-2026-12-17.md: slow motors cannot afford it). With
+noise for lag (docs/notes/robustness-2026-12-17.md: slow motors cannot afford it). With
 ``attitude_filter_rates`` the filter first turns its last estimate by the observed angular
 velocity over the step (the trapezoid of the last and the current rates, converted to Euler
 rates), then corrects it by the gain: a complementary filter, as an onboard estimator fuses

@@ -3,7 +3,7 @@
 One term is ours, off by default: ``action_rate_weight`` · Σ(a_t − a_{t−1})², the change of the
 executed action over the step. A policy trained where lagging motors smooth its commands may
 learn to chatter them, which instant motors turn into a limit cycle; the term makes chatter
-cost (measured at weight 5: no corner gained, docs/robustness-2026-12-17.md).
+cost (measured at weight 5: no corner gained, docs/notes/robustness-2026-12-17.md).
 """
 
 from __future__ import annotations

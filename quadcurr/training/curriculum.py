@@ -66,7 +66,7 @@ class Stage:
     auto: AutoCurriculum | None = None  # grow the start distribution towards domain/dynamics by itself
     # Named perturbation sets the spec check flies instead of the training draws, its success
     # the worst of theirs: with a range wider than any policy covers, the training draws
-    # cannot tell a better policy from a luckier one (docs/robustness-2026-12-17.md, S0).
+    # cannot tell a better policy from a luckier one (docs/notes/robustness-2026-12-17.md, S0).
     check_dynamics: tuple[tuple[str, DynamicsRanges], ...] = ()
 
 

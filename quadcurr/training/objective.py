@@ -2,7 +2,7 @@
 
 Hydra's Optuna sweeper tunes on the value the job returns. Tuning RL on one seed tunes to that
 seed's luck — between seeds of one setting, samples-to-spec varies by a third or more
-(docs/results-2026-12-14.md) — so ``objective.seeds`` makes one job (one Optuna trial) train
+(docs/notes/results-2026-12-14.md) — so ``objective.seeds`` makes one job (one Optuna trial) train
 the same config once per seed and return the median (``aggregate: median``) or the worst seed
 (``aggregate: worst``: a default must hold on every seed, and the median lets a setting that
 fails one seed in three win):

@@ -10,7 +10,7 @@ Pinned (``ppo.pin_hover``): the mean is tanh(z(o) − z(o*)), z the actor's last
 and o* what the drone observes at rest at its target, so the actor commands exactly hover
 there, whatever training does to the weights. Without it the hover point is wherever the
 network's outputs happen to balance the weight, and it drifts by centimetres while training
-spends its samples on far starts (docs/auto-curriculum-2026-12-17.md). For a deployed actor
+spends its samples on far starts (docs/notes/auto-curriculum-2026-12-17.md). For a deployed actor
 the pin folds into the last bias (``controllers/loading.py``): b − z(o*).
 """
 
