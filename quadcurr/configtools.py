@@ -9,6 +9,7 @@ are checked with :func:`reject_unknown`.
 from __future__ import annotations
 
 import dataclasses
+import sys
 import types
 import typing
 from collections.abc import Mapping
@@ -21,12 +22,11 @@ T = TypeVar("T")
 
 def to_plain(cfg: Any) -> Any:
     """An OmegaConf node (or anything) as plain dicts/lists, resolving interpolations."""
-    try:
-        from omegaconf import DictConfig, ListConfig, OmegaConf
-    except ImportError:  # pragma: no cover - omegaconf ships with hydra-core
+    omegaconf = sys.modules.get("omegaconf")
+    if omegaconf is None:  # nothing imported it, so cfg is no OmegaConf node: a deployed policy stays light
         return cfg
-    if isinstance(cfg, (DictConfig, ListConfig)):
-        return OmegaConf.to_container(cfg, resolve=True)
+    if isinstance(cfg, (omegaconf.DictConfig, omegaconf.ListConfig)):
+        return omegaconf.OmegaConf.to_container(cfg, resolve=True)
     return cfg
 
 

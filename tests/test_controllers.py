@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -73,6 +75,25 @@ def test_policy_rejects_bad_states_and_files(smoke_run: Path, tmp_path: Path) ->
     bad_npz.write_bytes(b"garbage")
     with pytest.raises(PolicyLoadError, match="not a quadcurr policy"):
         load_policy(bad_npz)
+
+
+HEAVY_MODULES = ("numba", "scipy", "torch", "gymnasium", "pybullet", "stable_baselines3", "mlflow", "hydra", "omegaconf")
+
+
+def test_load_policy_imports_only_numpy() -> None:
+    """A deployed policy (a ROS node, a notebook) must not JIT a simulator or load a learner:
+    a fresh interpreter that loads the shipped policy and calls it once holds none of them."""
+    script = (
+        "import sys\n"
+        "import numpy as np\n"
+        "from quadcurr import load_policy\n"
+        "policy = load_policy()\n"
+        "rpm = policy(np.array([0.3, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0.0]), target=(0, 0, 1, 0))\n"
+        "assert rpm.shape == (4,) and np.all(np.isfinite(rpm))\n"
+        f"print(sorted(m for m in {HEAVY_MODULES!r} if m in sys.modules))\n"
+    )
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "[]", result.stdout
 
 
 def test_mixer_reproduces_the_simulators_thrust_and_yaw_torque(vehicle) -> None:

@@ -9,7 +9,7 @@ from typing import Literal
 from quadcurr.configtools import check
 from quadcurr.task.actions import ActionSettings
 from quadcurr.task.observation import ObservationSettings
-from quadcurr.task.reward import RewardSettings
+from quadcurr.task.reward_settings import RewardSettings
 
 
 @dataclass(frozen=True)
