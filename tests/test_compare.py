@@ -20,6 +20,8 @@ from quadcurr.reports.compare import (
     time_to_spec_markdown,
     time_to_spec_table,
 )
+from quadcurr.training import stage as stage_module
+from quadcurr.training.runner import train
 
 
 def cli(*args: str) -> subprocess.CompletedProcess:
@@ -127,3 +129,27 @@ def test_compare_tabulates_seeds_of_each_curriculum(tmp_path: Path) -> None:
     assert nothing.returncode == 1 and "nothing to compare" in nothing.stderr
     bad = cli("compare", f"mlflow.tracking_uri={uri}", "filter=\"tags.seed IN ('0', '1')\"", f"hydra.run.dir={tmp_path}/bad")
     assert bad.returncode != 0 and "compare.filter" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_compare_counts_a_stage_that_met_its_check_at_its_first_look(composer, tmp_path: Path, monkeypatch) -> None:
+    """A stage whose starting policy already meets the spec stops at its first look, one
+    vector step in; it must still log its samples (or compare averages that stage over fewer
+    seeds), and a run in which no stage ran a rollout has no ECR to draw but still finishes."""
+    uri = f"sqlite:///{tmp_path}/mlflow.db"
+    every_check_met = {"eval/success_rate": 1.0, "eval/pos_error_m_median": 0.0}
+    monkeypatch.setattr(stage_module, "spec_check", lambda plan, stage, policy: every_check_met)
+    overrides = [
+        "budget=smoke",
+        "progress=false",
+        "evaluation.enabled=false",
+        "budget.stop.spec={every: 2048, trials: 8, seconds: 2.0, success_rate: 0.98, keep_best: true}",
+        f"mlflow.tracking_uri={uri}",
+    ]
+    summary = train(composer("train", overrides), tmp_path / "run", {"curriculum": "three_stage", "seed": "0"})
+    n_envs = 32  # budget=smoke's
+    assert [(s["timesteps"], s["stop_reason"]) for s in summary["stages"]] == [(n_envs, "spec_reached")] * 4
+    assert cli("compare", f"mlflow.tracking_uri={uri}", f"hydra.run.dir={tmp_path}/cmp").returncode == 0
+    table = pd.read_csv(tmp_path / "cmp" / "table.csv").set_index("stage")
+    for stage in ("warmup", "omega1", "omega2", "omega3"):
+        assert table.loc[stage, "seeds"] == 1 and table.loc[stage, "samples_mean"] == n_envs, stage
+    assert table.loc["total", "samples_mean"] == 4 * n_envs

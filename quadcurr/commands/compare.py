@@ -44,10 +44,15 @@ def _compare(cfg: DictConfig) -> None:
     seeds.to_csv(out / "seeds.csv", index=False)
     (out / "table.md").write_text(text)
     data.stages.to_csv(out / "stages.csv", index=False)
-    ecr_figure(data, out / "ecr.png")
+    written = "table.csv, time_to_spec.csv, seeds.csv, table.md"
+    if data.ecr.empty:  # every stage met its check at its first look: no rollout, no ECR
+        print("quadcurr compare: no stage logged an ECR; no ecr.png", file=sys.stderr)
+    else:
+        ecr_figure(data, out / "ecr.png")
+        written += " and ecr.png"
     if mixed := mixed_commits(seeds):
         print(f"quadcurr compare: {mixed}", file=sys.stderr)
-    print(f"{data.runs['run_id'].nunique()} runs; table.csv, time_to_spec.csv, seeds.csv, table.md and ecr.png in {out}")
+    print(f"{data.runs['run_id'].nunique()} runs; {written} in {out}")
 
 
 @hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="compare")

@@ -112,7 +112,11 @@ class CurriculumRunner:
 
     def _log_stage_end(self, record: StageProgress, stage_dir: Path) -> None:
         final_ecr = float("nan") if record.final_ecr is None else record.final_ecr
-        self.tracker.metrics(record.run_id, {"final_ecr": final_ecr, "wall_clock_s": record.wall_clock_s}, record.end_timesteps)
+        self.tracker.metrics(
+            record.run_id,
+            {"final_ecr": final_ecr, "wall_clock_s": record.wall_clock_s, "stage_timesteps": record.timesteps},
+            record.end_timesteps,
+        )
         self.tracker.tag(record.run_id, "stop_reason", str(record.stop_reason))
         self.tracker.tag(record.run_id, "attempts", str(record.attempt))
         self.tracker.artifact(record.run_id, stage_dir / FINAL, "checkpoint")
@@ -151,8 +155,8 @@ class CurriculumRunner:
             reached = summary["time_to_spec"]
             totals |= {"samples_to_spec": reached["samples"], "wall_clock_to_spec_s": reached["wall_clock_s"]}
         self.tracker.metrics(parent, totals | _stage_metrics(state), step)
-        write_ecr_figure(self.plan.curriculum, state, self.run_dir / ECR_FIGURE)
-        self.tracker.artifact(parent, self.run_dir / ECR_FIGURE)
+        if write_ecr_figure(self.plan.curriculum, state, self.run_dir / ECR_FIGURE):
+            self.tracker.artifact(parent, self.run_dir / ECR_FIGURE)
         if self.plan.evaluation is not None and policy is not None:
             summary["final_evaluation"] = self._evaluate_final(policy, parent, step)
             write_atomic(self.run_dir / SUMMARY_FILE, json.dumps(summary, indent=2))
@@ -214,8 +218,9 @@ def _stage_metrics(state: RunState) -> dict[str, float]:
     return values
 
 
-def write_ecr_figure(curriculum: str, state: RunState, path: Path) -> None:
-    """The run's ECR against cumulative samples, stage ends marked (as ``compare`` draws it)."""
+def write_ecr_figure(curriculum: str, state: RunState, path: Path) -> bool:
+    """The run's ECR against cumulative samples, stage ends marked (as ``compare`` draws it);
+    False, and no figure, when no stage ran a rollout (each met its check at its first look)."""
     import pandas as pd
 
     from quadcurr.reports.collect import Collected
@@ -231,8 +236,10 @@ def write_ecr_figure(curriculum: str, state: RunState, path: Path) -> None:
     difficulty = pd.DataFrame(
         [base | {"step": s.start_timesteps + t, "difficulty": d} for s in state.stages for t, d, _ in s.difficulty_history]
     )
-    if not ecr.empty:
-        ecr_figure(Collected(stages, pd.DataFrame(), ecr, difficulty), path)
+    if ecr.empty:
+        return False
+    ecr_figure(Collected(stages, pd.DataFrame(), ecr, difficulty), path)
+    return True
 
 
 def train(cfg: DictConfig, run_dir: Path, tags: dict[str, str] | None = None) -> dict[str, Any]:
