@@ -96,6 +96,13 @@ def test_load_policy_imports_only_numpy() -> None:
     assert result.stdout.strip() == "[]", result.stdout
 
 
+def test_the_shipped_policy_names_its_vehicle_and_converts_rpm_to_thrust() -> None:
+    policy = load_policy()
+    cf2x = load_vehicle("cf2x")
+    assert policy.vehicle == cf2x and policy.flies_at(1 / 30) and not policy.flies_at(1 / 120)
+    assert policy.thrust(np.full(4, cf2x.hover_rpm)) == pytest.approx(np.full(4, cf2x.weight_per_motor), rel=1e-9)
+
+
 def test_mixer_reproduces_the_simulators_thrust_and_yaw_torque(vehicle) -> None:
     rpm = np.array([14000.0, 15000.0, 13000.0, 16000.0])
     force = 3.16e-10 * rpm**2  # cf2x: kf·rpm², km = 7.94e-12 N m/RPM²
