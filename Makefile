@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install train test test-slow test-slurm test-firmware lint format bench ship-policy clean
+.PHONY: install train test test-slow test-slurm test-mcu test-firmware lint format bench ship-policy clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -31,6 +31,13 @@ test-slow: $(STAMP)
 test-slurm: $(STAMP)
 	command -v slurmctld >/dev/null || { apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q slurm-wlm munge; }
 	$(BIN)/python -m pytest -q -m slurm tests/test_slurm.py
+
+# the exported controller and the app's conversions cross-compiled for the Crazyflie's STM32F405
+# and run in QEMU's STM32F405 machine; installs Debian's ARM toolchain and QEMU when missing (root)
+MCU_PACKAGES := gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
+test-mcu: $(STAMP)
+	command -v arm-none-eabi-gcc >/dev/null && command -v qemu-system-arm >/dev/null || { apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $(MCU_PACKAGES); }
+	$(BIN)/python -m pytest -q -m mcu tests/test_mcu.py
 
 # the Crazyflie app against the firmware's own headers and power distribution (a checkout of
 # bitcraze/crazyflie-firmware): make test-firmware CRAZYFLIE_FIRMWARE=<path>

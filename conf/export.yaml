@@ -14,6 +14,8 @@ out: runs/export/${now:%Y-%m-%d_%H-%M-%S-%f}_${format}
 overwrite: false            # replace an earlier export at `out`
 verify: true                # fly 10 000 random inputs through the export and the policy; stop on a mismatch
 seed: 0                     # of those inputs
+mcu_share: 0.75             # format=c with the ARM toolchain installed: refuse a step that takes more than this
+                            # share of the firmware's 1 ms stabilizer tick on the emulated STM32F405
 
 hydra:
   output_subdir: null

@@ -10,13 +10,16 @@ import tempfile
 from pathlib import Path
 from typing import Any, Literal
 
+import numpy as np
+
 from quadcurr.controllers.learned import LearnedPolicy
 from quadcurr.errors import ConfigError, ExportError
+from quadcurr.export import mcu
 from quadcurr.export.c_source import render_c
 from quadcurr.export.compiled import CompiledPolicy, compile_library
 from quadcurr.export.contract import contract_for
 from quadcurr.export.onnx_model import OnnxController, build_onnx
-from quadcurr.export.parity import max_relative_error
+from quadcurr.export.parity import RPM_FLOOR, max_relative_error, random_inputs
 from quadcurr.provenance import git_commit
 from quadcurr.vehicle import Vehicle
 
@@ -24,6 +27,8 @@ MANIFEST = "export.json"
 ONNX_NAME = "quadcurr_policy.onnx"
 PARITY_TOLERANCE = {"onnx": 1e-4, "c": 1e-3}  # relative RPM error allowed against load_policy
 PARITY_DRONES, PARITY_STEPS = 2000, 5  # 10 000 random inputs, memory carried over 5 steps
+MCU_SHARE = 0.75  # of the firmware's 1 ms stabilizer tick a policy step may take (the estimator needs the rest)
+MCU_STEPS = 200  # random steps timed on the emulated MCU at export
 
 
 def export_policy(
@@ -36,12 +41,16 @@ def export_policy(
     overwrite: bool = False,
     verify: bool = True,
     seed: int = 0,
+    mcu_share: float = MCU_SHARE,
 ) -> dict[str, Any]:
     """Write ``policy`` as ``fmt`` into ``out``; the manifest it also writes is returned.
 
     ``out`` must not exist unless ``overwrite`` (and then only an earlier export or an empty
     directory is replaced). With ``verify`` the export flies 10 000 random inputs next to the
-    policy and an :class:`ExportError` stops it beyond the format's tolerance.
+    policy and an :class:`ExportError` stops it beyond the format's tolerance. A C export is
+    also run on the emulated STM32F405 when its toolchain is installed (``quadcurr.export.mcu``):
+    its cost there goes into the manifest, and an export whose step takes more than
+    ``mcu_share`` of the stabilizer's 1 ms tick, or whose RPMs there differ, is refused.
     """
     if fmt not in PARITY_TOLERANCE:
         raise ConfigError("format", f"must be onnx or c, got {fmt!r}")
@@ -80,11 +89,50 @@ def export_policy(
                 raise ExportError(
                     f"the {fmt} export differs from the policy by {worst:.2e} (relative RPM), beyond {PARITY_TOLERANCE[fmt]:g}"
                 )
+        if fmt == "c":
+            manifest["mcu"] = _on_the_mcu(policy, staging, Path(staging_name) / "mcu", seed)
+            manifest["mcu_limit_share"] = mcu_share
+            _check_mcu(manifest["mcu"], mcu_share)
         (staging / MANIFEST).write_text(json.dumps(manifest, indent=2) + "\n")
         if out.exists():
             shutil.rmtree(out)
         staging.rename(out)
     return manifest
+
+
+def _on_the_mcu(policy: LearnedPolicy, export_dir: Path, work: Path, seed: int) -> dict[str, Any] | None:
+    """The export's cost and agreement on the emulated STM32F405; None without its toolchain."""
+    toolchain = mcu.Toolchain.find()
+    if toolchain is None:
+        return None
+    build = mcu.build_image(export_dir, work, toolchain)
+    states, targets = random_inputs(np.random.default_rng(seed), MCU_STEPS)
+    program = mcu.Program()
+    for state, target in zip(states, targets, strict=True):
+        program.step(state, target)  # memory carried from step to step
+    answers = mcu.run_program(toolchain, build, program, work)
+    policy.reset(1)
+    expected = np.array([policy(state, target) for state, target in zip(states, targets, strict=True)])
+    floor = RPM_FLOOR * policy.header.hover_rpm
+    worst = float(np.max(np.abs(answers.rpm - expected) / np.maximum(np.abs(expected), floor)))
+    return mcu.cost(toolchain, build, answers) | {
+        "max_relative_rpm_error": worst,
+        "hard_float": mcu.hard_float(toolchain, build.elf),
+    }
+
+
+def _check_mcu(figures: dict[str, Any] | None, share: float) -> None:
+    if figures is None:
+        return
+    if figures["max_relative_rpm_error"] > PARITY_TOLERANCE["c"] or not figures["hard_float"]:
+        raise ExportError(
+            f"on the emulated STM32F405 the export differs from the policy by {figures['max_relative_rpm_error']:.2e}"
+        )
+    if figures["stabilizer_period_share"] > share:
+        raise ExportError(
+            f"{figures['step_us_at_168mhz']:g} µs per step on the STM32F405 at 168 MHz "
+            f"({figures['instructions_per_step_max']:.0f} instructions): more than mcu_share={share:g} of the 1 ms stabilizer tick"
+        )
 
 
 def _check_destination(out: Path, overwrite: bool) -> None:
