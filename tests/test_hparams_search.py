@@ -155,3 +155,28 @@ def test_a_trial_stops_training_seeds_once_its_value_is_never() -> None:
     assert not decided([0.0, 0.0], 3, "median")  # final_success never counts as never
     assert decided([3e6, math.inf], 5, "worst") and not decided([3e6, 4e6], 5, "worst")
     assert not decided([0.0], 3, "worst")
+
+
+def test_a_setting_that_fails_validation_is_a_failed_trial_and_the_search_goes_on(tmp_path: Path) -> None:
+    """The search space holds batches of 4096–16384 and this rollout 4096 samples: a trial that
+    draws a larger batch is refused before it trains, recorded as FAIL (and a FAILED MLflow run
+    naming the key), and the search runs its other trials and exits 0."""
+    result = smoke_sweep(
+        tmp_path,
+        "hparams_search=ppo_fast_at_budget",
+        "curriculum=one_stage",
+        "objective.seeds=[0]",
+        "ppo.n_envs=64",
+        "ppo.n_steps=64",
+        "hydra.sweeper.n_trials=4",
+        f"hydra.sweeper.storage.path={tmp_path}/study.json",
+    )
+    assert result.returncode == 0, result.stderr[-3000:]
+    trials = read_trials(tmp_path / "study.json")
+    assert len(trials) == 4
+    states = {t["state"] for t in trials}
+    assert states == {"FAIL", "COMPLETE"}, trials
+    assert all((t["state"] == "FAIL") == (t["params"]["ppo.batch_size"] > 4096) for t in trials)
+    failed = [r for r in parent_runs(tmp_path) if r.info.status == "FAILED"]
+    assert len(failed) == sum(t["state"] == "FAIL" for t in trials)
+    assert all("batch_size" in r.data.tags["error"] for r in failed)

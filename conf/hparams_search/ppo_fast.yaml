@@ -30,6 +30,7 @@ hydra:
       path: runs/optuna/${hydra.sweeper.study_name}.json
     n_trials: 24
     n_jobs: 2             # trials asked of Optuna per batch (= launcher.n_jobs)
+    max_failure_rate: 1.0 # a setting that fails (say, a batch larger than the rollout) is a FAILED trial, and the search goes on
     params:
       ppo.n_epochs: choice(3, 5, 10)
       ppo.learning_rate: tag(log, interval(1e-4, 1e-3))
