@@ -54,7 +54,7 @@ format: $(STAMP)
 	$(BIN)/ruff format .
 
 bench: $(STAMP)
-	$(BIN)/quadcurr bench --out runs/bench.json
+	$(BIN)/quadcurr bench out=runs/bench.json
 
 # RUN=<finished train run dir>: make its final policy the one shipped in quadcurr/pretrained/
 ship-policy: $(STAMP)

@@ -11,20 +11,22 @@ import sys
 
 COMMANDS = {
     "train": "train a curriculum: quadcurr train curriculum=three_stage",
-    "evaluate": "score a controller: quadcurr evaluate [policy=RUN_DIR] [scenario=robust|inspection|disturbance]",
+    "evaluate": "score a controller: quadcurr evaluate [policy=RUN_DIR] [scenario=robust|inspection|disturbance|mismatch]",
     "export": "the controller as C for the Crazyflie or ONNX: quadcurr export [policy=RUN_DIR] format=c|onnx [out=DIR]",
-    "frontier": "success against the vehicles' spread per controller and rate: quadcurr frontier [trials=N]",
+    "frontier": "success against the vehicles' spread per controller and rate: quadcurr frontier [policy=RUN_DIR] [trials=N]",
     "compare": "Table II and ECR curves over seeds from MLflow: quadcurr compare [sweep=NAME]",
-    "bench": "simulator throughput and backend agreement as JSON: quadcurr bench [--out FILE]",
+    "bench": "simulator throughput and backend agreement as JSON: quadcurr bench [out=FILE]",
 }
 
-USAGE = "usage: quadcurr <command> [overrides]\n\ncommands:\n" + "\n".join(
-    f"  {name:<9} {text}" for name, text in COMMANDS.items()
+USAGE = (
+    "usage: quadcurr <command> [overrides]\n\ncommands:\n"
+    + "\n".join(f"  {name:<9} {text}" for name, text in COMMANDS.items())
+    + "\n\nquadcurr <command> --help lists every config group and its options."
 )
 
 
 def _flags_to_overrides(args: list[str], flags: tuple[str, ...]) -> list[str]:
-    """``--out FILE`` / ``--out=FILE`` become the Hydra override ``out=FILE``."""
+    """``--out FILE`` / ``--out=FILE`` (the older spelling) become the Hydra override ``out=FILE``."""
     out: list[str] = []
     it = iter(args)
     for arg in it:

@@ -127,8 +127,7 @@ def test_bench_reports_the_ppo_loop_against_its_update_ceiling(tmp_path: Path) -
             "-m",
             "quadcurr.cli",
             "bench",
-            "--out",
-            str(out),
+            f"out={out}",
             "min_seconds=0.1",
             "vector_n_envs=[64]",
             "ppo_rollouts=1",
@@ -178,3 +177,10 @@ def test_runs_started_within_the_same_second_get_folders_of_their_own(composer, 
 
     folders = [OmegaConf.select(compose(config_name, return_hydra_config=True), "hydra.run.dir") for _ in range(2)]
     assert folders[0] != folders[1], folders
+
+
+def test_the_older_out_flag_becomes_the_out_override() -> None:
+    from quadcurr.cli import _flags_to_overrides
+
+    assert _flags_to_overrides(["--out", "a.json", "seed=1"], ("out",)) == ["out=a.json", "seed=1"]
+    assert _flags_to_overrides(["--out=b.json"], ("out",)) == ["out=b.json"]
