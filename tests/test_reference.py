@@ -98,6 +98,29 @@ def test_the_reference_meets_the_spec_on_the_model_and_the_realistic_spread() ->
     assert trial_metrics(spread.t, spread.states, spread.targets)["success"].mean() >= 0.9
 
 
+def test_an_lqr_designed_for_the_latency_holds_it_where_one_designed_without_flips(composer) -> None:
+    """Not told the truth, the LQR flies the model's design point: at 20 ms of latency the
+    design without latency loses its attitude loop, one designed for 15 ms holds it."""
+    n = 60
+    starts = REGION_A.sample(np.random.default_rng(1), n)
+    targets = np.tile([0.0, 0.0, 1.0, 0.0], (n, 1))
+    latency_20ms = load_dynamics(composer("evaluate", ["dynamics=latency_20ms"]).dynamics, "dynamics")
+    late = draw_mismatch(latency_20ms, n, 0, SETTINGS.physics_hz, CF21)
+    success = {}
+    for latency in (0.0, 0.015):
+        weights = ReferenceWeights(integral_m_s=0.05, integral_zone_m=0.3, assumed_latency_s=latency)
+        controller = ReferenceController(CF21, weights, SETTINGS, told_truth=False)
+        flight = fly(make_simulator(CF21, SETTINGS, n), controller, starts, targets, 300, mismatch=late)
+        success[latency] = trial_metrics(flight.t, flight.states, flight.targets)["success"].mean()
+    assert success[0.0] < 0.5 and success[0.015] >= 0.8, success
+
+
+@pytest.mark.parametrize("name", ["assumed_latency_s", "assumed_motor_tau_up_s"])
+def test_a_negative_design_point_is_rejected(name: str) -> None:
+    with pytest.raises(ConfigError, match=f"controller.{name}"):
+        build(ReferenceWeights, {name: -0.01}, "controller")
+
+
 @pytest.mark.parametrize("name", ["position_m", "integral_m_s", "yaw_clip_deg"])
 def test_bad_reference_weights_are_rejected(name: str) -> None:
     with pytest.raises(ConfigError, match=f"controller.{name}"):

@@ -15,3 +15,6 @@ position_clip_m: 0.4  # the position error fed back is saturated here
 yaw_clip_deg: 60.0
 integral_m_s: 0.2       # the integral of the position (m·s) and yaw (rad·s) errors
 integral_zone_m: 0.1    # it integrates only this close to the target
+assumed_latency_s: 0.0  # controller=lqr: the latency (s) it designs for; the reference is told each drone's
+assumed_motor_tau_up_s: null    # controller=lqr: the motors' time constants it designs for (s); null: the vehicle's
+assumed_motor_tau_down_s: null

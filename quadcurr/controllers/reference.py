@@ -24,7 +24,7 @@ mean removes.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.linalg import solve_discrete_are
@@ -57,10 +57,19 @@ class ReferenceWeights:
     yaw_clip_deg: float = 60.0
     integral_m_s: float = 0.2  # the integral of the position (m·s) and yaw (rad·s) errors
     integral_zone_m: float = 0.1  # it integrates only this close to the target: no wind-up on the way in
+    # controller=lqr designs for the model with these (the reference is told each drone's): the
+    # latency, and the motors' rising and falling time constants (None: the vehicle's)
+    assumed_latency_s: float = 0.0
+    assumed_motor_tau_up_s: float | None = None
+    assumed_motor_tau_down_s: float | None = None
 
     def __post_init__(self) -> None:
+        assumed = ("assumed_latency_s", "assumed_motor_tau_up_s", "assumed_motor_tau_down_s")
         for name, value in vars(self).items():
-            check(value > 0, name, f"must be positive, got {value}")
+            if name not in assumed:
+                check(value > 0, name, f"must be positive, got {value}")
+            elif value is not None:
+                check(value >= 0, name, f"must be non-negative, got {value}")
 
 
 @dataclass(frozen=True)
@@ -173,7 +182,7 @@ class ReferenceController:
         self._truth = truth if self.told_truth else None
 
     def reset(self, n: int) -> None:
-        truth = self._truth if self._truth is not None and len(self._truth) == n else Perturbation.nominal(n, self.vehicle)
+        truth = self._truth if self._truth is not None and len(self._truth) == n else self._assumed(n)
         self._active = truth
         self._models = [self._model(truth, i) for i in range(n)]
         self._gains = [self._gain(m) for m in self._models]
@@ -182,6 +191,15 @@ class ReferenceController:
         self._line = [np.full((m.queued, 4), hover) for m in self._models]  # newest first
         self._integral = np.zeros((n, 4))  # world x, y, z (m·s) and yaw (rad·s)
         self._alphas = truth.motor_alphas(1.0 / self.sim.physics_hz)
+
+    def _assumed(self, n: int) -> Perturbation:
+        """What a controller not told the truth designs for: the model, with its assumed latency
+        and motors."""
+        w, nominal = self.weights, Perturbation.nominal(n, self.vehicle)
+        up = nominal.motor_tau_up_s if w.assumed_motor_tau_up_s is None else np.full(n, w.assumed_motor_tau_up_s)
+        down = nominal.motor_tau_down_s if w.assumed_motor_tau_down_s is None else np.full(n, w.assumed_motor_tau_down_s)
+        steps = np.full(n, round(w.assumed_latency_s * self.sim.physics_hz), np.int64)
+        return replace(nominal, latency_steps=steps, motor_tau_up_s=up, motor_tau_down_s=down)
 
     def _model(self, truth: Perturbation, i: int) -> DroneModel:
         rpm, needed = equilibrium(self.vehicle, truth, i)
