@@ -77,6 +77,7 @@ def test_sigkill_then_resume_finishes_without_repeating_work(tmp_path: Path) -> 
     second = quadcurr("train", f"resume={run_dir}", cwd=tmp_path)
     output = second.communicate(timeout=240)[0]
     assert second.returncode == 0, output
+    assert "resuming stage omega3 at " in output, output  # it says where it goes on
     summary = json.loads((run_dir / "summary.json").read_text())
     assert [s["name"] for s in summary["stages"]] == ["omega1", "omega3"]
     assert stage1_final.stat().st_mtime_ns == stage1_mtime, "finished stage must not be re-run"

@@ -1,15 +1,21 @@
 # The real-Crazyflie curriculum: three_stage's stages flown on the vehicle as modelled (cf21:
-# its slow motors, weak yaw and thrust curve), then Ω3 once more while the spread of stock
-# Crazyflie 2.1s (conf/dynamics/realistic.yaml) grows from the model to all of it. The policy
-# observes an integral of the position and yaw error and its last four actions; disturbance
-# observers correct its RPMs for the thrust and torque the model did not predict (the drone's
-# weight, battery, unequal motors). The last stage's spec checks fly the model and the spread
-# and hand on the policy whose worse set is best. Measured in docs/notes/crazyflie-2026-12-20.md.
+# its slow motors, weak yaw and thrust curve); then Ω3 while latency, a constant force and the
+# estimate's noise grow from zero (conf/dynamics/onboard.yaml); then Ω3 while the spread of
+# stock Crazyflie 2.1s (conf/dynamics/realistic.yaml) grows from the model to all of it. The
+# policy observes an integral of the position and yaw error and its last four actions;
+# disturbance observers correct its RPMs for the thrust and torque the model did not predict
+# (the drone's weight, battery, unequal motors). The last two stages' spec checks fly the model
+# and their set and hand on the policy whose worse set is best. About 24 M samples, 20 min on
+# two cores. Measured in docs/notes/crazyflie-2026-12-22.md.
 defaults:
   - /stage@stages.warmup: warmup_hover
   - /stage@stages.omega1: omega1_hover
   - /stage@stages.omega2: omega2_pose
   - /stage@stages.omega3: omega3_velocity
+  - /stage@stages.onboard: omega3_velocity
+  - /dynamics@stages.onboard.dynamics: onboard
+  - /dynamics@stages.onboard.check_dynamics.model: nominal
+  - /dynamics@stages.onboard.check_dynamics.onboard: onboard
   - /stage@stages.realistic: omega3_velocity
   - /dynamics@stages.realistic.dynamics: realistic
   - /dynamics@stages.realistic.check_dynamics.model: nominal
@@ -35,6 +41,14 @@ stages:
       phases: [[position, attitude, yaw]]
       growing_out_of_bounds: truncate
     stop: {max_timesteps: 3_000_000}
+  onboard:                  # latency and force need long: difficulty 0.6 from 0.8 M to 8.5 M, then 0.9
+    autocurriculum:
+      step: 0.1
+      every: 100_000
+      phases: []
+    dynamics:
+      nominal_share: 0.2
+    stop: {max_timesteps: 12_000_000}
   realistic:
     autocurriculum:
       step: 0.1

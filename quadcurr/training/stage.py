@@ -113,6 +113,7 @@ class StageRun:
         self.log_metrics, self.save_progress = log_metrics, save_progress
         self.model: Any = None
         self.env: QuadVecEnv | None = None
+        self.resumed_at: int | None = None  # the attempt's samples at a resume from its checkpoint
         self._clock = 0.0
 
     # the stage ------------------------------------------------------------------------------
@@ -167,6 +168,13 @@ class StageRun:
             # The learner's own count: a kill between the checkpoint and progress.json leaves
             # the record one save behind, and the cap must count from where the learner is.
             record.timesteps = self.model.num_timesteps - record.start_timesteps
+            self.resumed_at = self._attempt_timesteps
+            attempt = f", attempt {record.attempt}" if record.attempt > 1 else ""
+            print(
+                f"resuming stage {stage.name}{attempt} at {self._attempt_timesteps} of its {stage.stop.max_timesteps} samples "
+                f"({self.model.num_timesteps} in the run)",
+                file=sys.stderr,
+            )
         else:
             first = self.first_policy
             if first is None:
@@ -360,4 +368,5 @@ class StageRun:
             return None
         record, stop = self.record, self.stage.stop
         attempt = f" (attempt {record.attempt}/{stop.attempts})" if record.attempt > 1 else ""
-        return f"stage {self.stage.name}{attempt}", stop.max_timesteps, self._attempt_timesteps
+        resumed = f", resumed at {self.resumed_at}" if self.resumed_at is not None else ""
+        return f"stage {self.stage.name}{attempt}{resumed}", stop.max_timesteps, self._attempt_timesteps
