@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 from datetime import datetime
 from pathlib import Path
 from typing import Any
@@ -21,6 +20,8 @@ from typing import Any
 from optuna.distributions import distribution_to_json, json_to_distribution
 from optuna.storages import InMemoryStorage
 from optuna.trial import FrozenTrial, TrialState
+
+from quadcurr.atomicfiles import write_atomic
 
 FORMAT_VERSION = 1
 
@@ -72,9 +73,7 @@ class RecordedStudyStorage(InMemoryStorage):
         others = [study for study in _read(self.path) if study["name"] not in held] if self.path.exists() else []
         studies = others + studies  # the file's other studies are kept as they were
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = self.path.with_name(self.path.name + ".tmp")
-        tmp.write_text(json.dumps({"format": FORMAT_VERSION, "studies": studies}, indent=2))
-        os.replace(tmp, self.path)
+        write_atomic(self.path, json.dumps({"format": FORMAT_VERSION, "studies": studies}, indent=2))
 
 
 def read_trials(path: Path | str, study_name: str | None = None) -> list[dict[str, Any]]:

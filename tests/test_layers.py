@@ -17,6 +17,7 @@ LAYERS: list[tuple[str, list[str]]] = [
         "base",
         [
             "quadcurr.errors",
+            "quadcurr.atomicfiles",
             "quadcurr.configtools",
             "quadcurr.provenance",
             "quadcurr.runfiles",

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from quadcurr.atomicfiles import replacing
 from quadcurr.configtools import build
 from quadcurr.controllers.inputs import as_batch, batch_targets
 from quadcurr.errors import PolicyLoadError
@@ -156,9 +157,8 @@ class LearnedPolicy:
         arrays = {f"w{i}": w for i, w in enumerate(self.weights)} | {f"b{i}": b for i, b in enumerate(self.biases)}
         header = {"format": FORMAT_VERSION, "layers": len(self.weights)} | asdict(self.header)
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + ".tmp.npz")
-        np.savez(tmp, header=np.array(json.dumps(header)), **arrays)
-        tmp.replace(path)
+        with replacing(path) as tmp:
+            np.savez(tmp, header=np.array(json.dumps(header)), **arrays)
 
     @classmethod
     def load(cls, path: Path) -> LearnedPolicy:

@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
 
+from quadcurr.atomicfiles import replacing, write_atomic
 from quadcurr.config import resolve_vehicle
 from quadcurr.configtools import build, reject_unknown, to_plain
 from quadcurr.controllers import Controller
@@ -241,11 +242,11 @@ def write_evaluation(request: EvaluationRequest, out_dir: Path) -> tuple[dict[st
     Returns the metrics and the files worth logging (all but the trajectories)."""
     flights, rows, metrics = score_evaluation(request)
     out_dir.mkdir(parents=True, exist_ok=True)
-    (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2))
-    rows.to_csv(out_dir / "trials.csv", index=False)
-    np.savez_compressed(
-        out_dir / "trajectories.npz", t=flights.t, states=flights.states, rpms=flights.rpms, targets=flights.targets
-    )
+    write_atomic(out_dir / "metrics.json", json.dumps(metrics, indent=2))
+    with replacing(out_dir / "trials.csv") as tmp:
+        rows.to_csv(tmp, index=False)
+    with replacing(out_dir / "trajectories.npz") as tmp:
+        np.savez_compressed(tmp, t=flights.t, states=flights.states, rpms=flights.rpms, targets=flights.targets)
     logged = [out_dir / "metrics.json", out_dir / "trials.csv"]
     for name, draw in PLOTS[request.scenario.name]:
         draw(flights, rows, out_dir / name)

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -17,6 +16,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecEnv
 from torch import nn
 
+from quadcurr.atomicfiles import replacing
 from quadcurr.controllers.checkpoint import (
     FORMAT_VERSION,
     METADATA,
@@ -114,17 +114,16 @@ def load_ppo(path: Path, env: VecEnv, s: PPOSettings, seed: int, observation: Ob
 def save_checkpoint(model: PPO, path: Path, s: PPOSettings, header: PolicyHeader) -> None:
     """``model`` as an SB3 zip plus ``quadcurr.json`` (step count, networks, policy header),
     replacing ``path`` in one step so a kill never leaves half a file."""
-    tmp = path.with_name(f".{path.stem}.tmp.zip")
-    model.save(tmp)
     metadata = {
         "format": FORMAT_VERSION,
         "num_timesteps": int(model.num_timesteps),
         "network": s.network,
         "policy_header": dataclasses.asdict(header),
     }
-    with zipfile.ZipFile(tmp, "a") as archive:
-        archive.writestr(METADATA, json.dumps(metadata, indent=2))
-    os.replace(tmp, path)
+    with replacing(path) as tmp:
+        model.save(tmp)
+        with zipfile.ZipFile(tmp, "a") as archive:
+            archive.writestr(METADATA, json.dumps(metadata, indent=2))
 
 
 def _bootstrap_in_env(model: PPO) -> PPO:

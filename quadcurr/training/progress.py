@@ -5,18 +5,11 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from quadcurr.atomicfiles import write_atomic
 from quadcurr.runfiles import PROGRESS_FILE
-
-
-def write_atomic(path: Path, text: str) -> None:
-    """Replace ``path`` in one step, so a kill never leaves half a file."""
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
 
 
 @dataclass

@@ -19,6 +19,7 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
+from quadcurr.atomicfiles import write_atomic
 from quadcurr.errors import ConfigError
 from quadcurr.provenance import git_commit
 from quadcurr.runfiles import (
@@ -35,7 +36,7 @@ from quadcurr.runfiles import (
 )
 from quadcurr.tracking import Tracker, error_tag
 from quadcurr.training.curriculum import TrainPlan, load_plan
-from quadcurr.training.progress import RunState, StageProgress, write_atomic
+from quadcurr.training.progress import RunState, StageProgress
 from quadcurr.training.stage import StageRun
 
 
