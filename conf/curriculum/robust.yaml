@@ -2,7 +2,7 @@
 # mismatch of `dynamics`, widened stage by stage (spread 0.25 → 0.5 → 1). Needs a policy with
 # memory (task.observation.integral_gain, previous_action) to remove constant offsets.
 defaults:
-  - /earlier_defaults@_here_: 2026-12-17  # the settings it was measured with
+  - /learning@_here_: unpinned  # the settings it was measured with
   - /stage@stages.warmup: warmup_hover
   - /stage@stages.omega1: omega1_hover
   - /stage@stages.omega3: omega3_velocity

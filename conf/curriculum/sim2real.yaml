@@ -11,7 +11,7 @@
 # the noise check fell as they were). The observers and the filter stay on in the deployed
 # policy and its export. Not in training: the constant force and the target shift against it.
 defaults:
-  - /earlier_defaults@_here_: 2026-12-17  # the settings it was measured with
+  - /learning@_here_: unpinned  # the settings it was measured with
   - /stage@stages.warmup: warmup_hover
   - /stage@stages.omega1: omega1_hover
   - /stage@stages.omega2: omega2_pose

@@ -1,6 +1,6 @@
-# The learning settings that were the defaults on 17 December, for curricula measured with them
-# (sim2real: docs/notes/robustness-2026-12-17.md; robust: docs/notes/robustness-2026-12-15.md): the unpinned
-# actor, the 0.3 m position clip, the paper's PPO step (learning rate 3e-4, clip 0.2, no
+# The learning settings before the hover pin (the defaults until 17 December), for the curricula
+# measured with them (sim2real: docs/notes/robustness-2026-12-17.md; robust:
+# docs/notes/robustness-2026-12-15.md): the unpinned actor, the 0.3 m position clip, the paper's PPO step (learning rate 3e-4, clip 0.2, no
 # entropy bonus) and rollouts of 256 drones × 64 steps, where today's defaults pin the hover,
 # clip at 1 m, take a searched step and roll out 512 × 32 (docs/notes/hover-pin-2026-12-18.md,
 # docs/notes/searched-step-2026-12-18.md, docs/notes/wide-rollouts-2026-12-18.md). Whether those curricula
