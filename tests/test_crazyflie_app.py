@@ -93,18 +93,23 @@ def app(vehicle, tmp_path: Path) -> ctypes.CDLL:
     return build_app(load_policy(), vehicle, tmp_path)
 
 
+def random_flight_state(rng: np.random.Generator) -> np.ndarray:
+    """A state anywhere a flight can be: positions, tilts to 80°, any yaw, fast rates."""
+    return np.concatenate(
+        [
+            rng.uniform(-3, 3, 3),
+            rng.uniform(-1.4, 1.4, 2),
+            rng.uniform(-np.pi, np.pi, 1),
+            rng.uniform(-3, 3, 3),
+            rng.uniform(-10, 10, 3),
+        ]
+    )
+
+
 def test_the_estimate_converts_back_to_the_policy_state(app) -> None:
     rng = np.random.default_rng(0)
     for _ in range(500):
-        state = np.concatenate(
-            [
-                rng.uniform(-3, 3, 3),
-                rng.uniform(-1.4, 1.4, 2),
-                rng.uniform(-np.pi, np.pi, 1),
-                rng.uniform(-3, 3, 3),
-                rng.uniform(-10, 10, 3),
-            ]
-        )
+        state = random_flight_state(rng)
         converted = np.zeros(12, np.float32)
         app.quadcurr_state_from_estimate(*firmware_view(state), converted)
         error = converted - state

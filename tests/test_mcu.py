@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from domains import OMEGA3
-from test_crazyflie_app import THRUST_MAX, build_app, firmware_view
+from test_crazyflie_app import THRUST_MAX, build_app, firmware_view, random_flight_state
 
 from quadcurr.controllers.learned import LearnedPolicy
 from quadcurr.controllers.loading import load_policy
@@ -207,16 +207,7 @@ def test_the_app_conversions_agree_with_the_host(toolchain, tmp_path: Path) -> N
     rng = np.random.default_rng(3)
     program, views, thrusts = mcu.Program(), [], rng.uniform(-0.02, 0.15, 200)
     for _ in range(500):
-        state = np.concatenate(
-            [
-                rng.uniform(-3, 3, 3),
-                rng.uniform(-1.4, 1.4, 2),
-                rng.uniform(-np.pi, np.pi, 1),
-                rng.uniform(-3, 3, 3),
-                rng.uniform(-10, 10, 3),
-            ]
-        )
-        views.append(firmware_view(state))
+        views.append(firmware_view(random_flight_state(rng)))
         program.convert(*views[-1])
     for thrust in thrusts:
         program.force(thrust, THRUST_MAX)
