@@ -10,6 +10,7 @@ defaults:
   - _self_
   - budget: default         # after _self_: a budget may override anything here
   - optional hparams_search: null  # an Optuna search (conf/hparams_search/), with -m
+  - optional experiment: null      # a whole-run preset (conf/experiment/): paper, table2, crazyflie, smoke
 
 seed: 0
 resume: null              # a train run directory: continue it where it stopped

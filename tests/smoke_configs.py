@@ -10,7 +10,7 @@ def one_stage_smoke(composer, *overrides: str) -> DictConfig:  # type: ignore[no
     return composer(
         "train",
         [
-            "budget=smoke",
+            "experiment=smoke",
             "curriculum=one_stage",
             "progress=false",
             "mlflow.enabled=false",

@@ -1,4 +1,4 @@
-"""Shared by the sweep tests: a ``budget=smoke`` multirun of ``quadcurr train`` in a subprocess,
+"""Shared by the sweep tests: a ``experiment=smoke`` multirun of ``quadcurr train`` in a subprocess,
 logging to a SQLite MLflow store in the test's folder, and the parent runs it left there."""
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ def smoke_sweep(tmp_path: Path, *overrides: str, env: dict[str, str] | None = No
             "quadcurr.cli",
             "train",
             "-m",
-            "budget=smoke",
+            "experiment=smoke",
             "progress=false",
             f"mlflow.tracking_uri=sqlite:///{tmp_path}/mlflow.db",
             f"hydra.sweep.dir={tmp_path}/sweep",

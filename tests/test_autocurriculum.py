@@ -25,7 +25,7 @@ def auto_cfg(composer, tmp_path: Path, *overrides: str):
         "train",
         [
             "curriculum=auto",
-            "budget=smoke",
+            "experiment=smoke",
             "budget.stop.max_timesteps=20480",  # ten rollouts
             "budget.checkpoint_every=1_000_000",  # checkpoints only where the difficulty moves
             f"curriculum.stages.auto.autocurriculum.every={EVERY}",

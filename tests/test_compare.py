@@ -95,7 +95,7 @@ def test_compare_tabulates_seeds_of_each_curriculum(tmp_path: Path) -> None:
     for seed in (0, 1):
         result = cli(
             "train",
-            "budget=smoke",
+            "experiment=smoke",
             "progress=false",
             f"seed={seed}",
             f"mlflow.tracking_uri={uri}",
@@ -139,14 +139,14 @@ def test_compare_counts_a_stage_that_met_its_check_at_its_first_look(composer, t
     every_check_met = {"eval/success_rate": 1.0, "eval/pos_error_m_median": 0.0}
     monkeypatch.setattr(stage_module, "spec_check", lambda plan, stage, policy: every_check_met)
     overrides = [
-        "budget=smoke",
+        "experiment=smoke",
         "progress=false",
         "evaluation.enabled=false",
         "budget.stop.spec={every: 2048, trials: 8, seconds: 2.0, success_rate: 0.98, keep_best: true}",
         f"mlflow.tracking_uri={uri}",
     ]
     summary = train(composer("train", overrides), tmp_path / "run", {"curriculum": "three_stage", "seed": "0"})
-    n_envs = 32  # budget=smoke's
+    n_envs = 32  # experiment=smoke's
     assert [(s["timesteps"], s["stop_reason"]) for s in summary["stages"]] == [(n_envs, "spec_reached")] * 4
     assert cli("compare", f"mlflow.tracking_uri={uri}", f"hydra.run.dir={tmp_path}/cmp").returncode == 0
     table = pd.read_csv(tmp_path / "cmp" / "table.csv").set_index("stage")

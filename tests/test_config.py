@@ -155,8 +155,7 @@ PAPER_STEP = (3.0e-4, 0.2, 0.0)
     [
         ([], SEARCHED_STEP, (512, 32)),  # make train
         (["ppo=paper"], PAPER_STEP, (4, 2048)),
-        (["curriculum=sim2real"], PAPER_STEP, (256, 64)),  # kept as they were measured
-        (["curriculum=robust"], PAPER_STEP, (256, 64)),
+        (["curriculum=sim2real"], PAPER_STEP, (256, 64)),  # kept as it was measured
     ],
 )
 def test_ppo_fast_takes_the_searched_step_and_wide_rollouts_and_the_measured_curricula_keep_theirs(

@@ -32,7 +32,7 @@ def smoke_run(tmp_path_factory) -> Path:
 
     tmp = tmp_path_factory.mktemp("smoke")
     with initialize_config_module(config_module="quadcurr.conf", version_base="1.3"):
-        cfg = compose("train", ["budget=smoke", "curriculum.warmup=false", "progress=false", "mlflow.enabled=false"])
+        cfg = compose("train", ["experiment=smoke", "curriculum.warmup=false", "progress=false", "mlflow.enabled=false"])
     train(cfg, tmp / "run", {})
     return tmp / "run"
 

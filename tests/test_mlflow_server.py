@@ -64,7 +64,7 @@ def test_training_tracks_into_a_running_mlflow_server(mlflow_server: str, tmp_pa
             "-m",
             "quadcurr.cli",
             "train",
-            "budget=smoke",
+            "experiment=smoke",
             "progress=false",
             f"mlflow.tracking_uri={mlflow_server}",
             f"hydra.run.dir={tmp_path}/run",

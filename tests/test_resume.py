@@ -52,7 +52,7 @@ def test_sigkill_then_resume_finishes_without_repeating_work(tmp_path: Path) -> 
         "train",
         "curriculum=skip_omega2",
         "curriculum.warmup=false",
-        "budget=smoke",
+        "experiment=smoke",
         f"budget.stop.max_timesteps={STAGE_CAP}",
         "budget.checkpoint_every=4096",
         "progress=false",
@@ -103,7 +103,7 @@ def test_a_kill_between_the_checkpoint_and_progress_json_resumes_at_the_checkpoi
     from the learner's own step, not run one checkpoint interval past it."""
     overrides = [
         "curriculum=one_stage",
-        "budget=smoke",
+        "experiment=smoke",
         f"budget.stop.max_timesteps={STAGE_CAP}",
         "budget.checkpoint_every=4096",
         "evaluation.enabled=false",
@@ -138,7 +138,7 @@ def test_ctrl_c_saves_a_checkpoint_and_says_how_to_resume(tmp_path: Path) -> Non
     proc = quadcurr(
         "train",
         "curriculum=one_stage",
-        "budget=smoke",
+        "experiment=smoke",
         "budget.stop.max_timesteps=2000000",
         "budget.checkpoint_every=100000",
         "progress=false",

@@ -30,7 +30,7 @@ CHECK_SETS = (
 def smoke_cfg(composer, tmp_path: Path, *overrides: str) -> DictConfig:
     return composer(
         "train",
-        ["budget=smoke", "progress=false", f"mlflow.tracking_uri=sqlite:///{tmp_path}/mlflow.db", *overrides],
+        ["experiment=smoke", "progress=false", f"mlflow.tracking_uri=sqlite:///{tmp_path}/mlflow.db", *overrides],
     )
 
 
@@ -195,7 +195,7 @@ def test_a_later_stage_may_observe_more_memory(composer, tmp_path: Path) -> None
         ("objective.seeds=[0,0]", "objective.seeds"),
         ("objective.seeds=[]", "objective.seeds"),
         ("objective.metric=final_success evaluation.enabled=false", "objective.metric"),
-        ("curriculum=sim2real", "curriculum.stages.omega3_noisy.check_dynamics"),  # (budget=smoke: no spec check)
+        ("curriculum=sim2real", "curriculum.stages.omega3_noisy.check_dynamics"),  # (experiment=smoke: no spec check)
         (
             f"curriculum=one_stage {SPEC} {CHECK_SETS[1]} curriculum.stages.omega3.check_dynamics.slow.motor_tau_up_s=-1",
             "curriculum.stages.omega3.check_dynamics.slow.motor_tau_up_s",

@@ -36,7 +36,7 @@ from quadcurr.training.ppo import load_ppo, new_ppo, save_checkpoint
 from quadcurr.training.progress import StageProgress
 
 EVAL_SEED = 12345  # the spec checks fly the same starts at every check
-SPEC_CHECK_SECONDS = 8.0  # an automatic curriculum's checks when the stage has no spec rule (budget=smoke)
+SPEC_CHECK_SECONDS = 8.0  # an automatic curriculum's checks when the stage has no spec rule (experiment=smoke)
 
 
 def plateau_reached(history: list[tuple[int, float]], window: int, tolerance: float) -> bool:
