@@ -5,7 +5,7 @@ random inputs, on inputs at every branch's edge, and on 100 closed-loop flights 
 replayed with the memory carried; the Crazyflie app's conversions too.
 
 Tolerances, relative RPM: against ``load_policy`` (float64) the export's own 1e-3 (float32
-through the network; measured ~2e-7). Against the host build, both float32, only libm's
+through the network; measured 2e-7 to 3e-6). Against the host build, both float32, only libm's
 ``tanhf``/``atan2f``/``sincosf`` and the FPU's rounding differ, a few ulps carried through two
 layers: 1e-4. A flipped branch (the ±π seam, a clip, the integral zone, a saturated motor) moves
 an RPM by far more than either, and the maximum, not a mean, is what is bounded.
