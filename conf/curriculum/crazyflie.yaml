@@ -5,7 +5,7 @@
 # policy observes an integral of the position and yaw error and its last four actions;
 # disturbance observers correct its RPMs for the thrust and torque the model did not predict
 # (the drone's weight, battery, unequal motors). The last two stages' spec checks fly the model
-# and their set and hand on the policy whose worse set is best. About 24 M samples, 20 min on
+# and their set and hand on the policy whose worse set is best. 23–26 M samples, about 17 min on
 # two cores. Measured in docs/notes/crazyflie-2026-12-22.md.
 defaults:
   - /stage@stages.warmup: warmup_hover
