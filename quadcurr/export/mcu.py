@@ -128,25 +128,26 @@ class Program:
     """What the emulated MCU is asked, in order: resets, policy steps, conversions."""
 
     records: bytearray = field(default_factory=bytearray)
-    steps: int = 0
-    conversions: int = 0
-    forces: int = 0
+    answering: list[int] = field(default_factory=list)  # the operations that answer, in order
+
+    def count(self, op: int) -> int:
+        return self.answering.count(op)
 
     def reset(self) -> None:
         self.records += struct.pack("<i", OP_RESET)
 
     def step(self, state: np.ndarray, target: np.ndarray) -> None:
-        self.records += struct.pack("<i", OP_STEP) + np.concatenate([state, target]).astype("<f4").tobytes()
-        self.steps += 1
+        self._add(OP_STEP, np.concatenate([state, target]))
 
     def convert(self, quaternion_xyzw: np.ndarray, position: np.ndarray, velocity: np.ndarray, gyro_deg_s: np.ndarray) -> None:
-        inputs = np.concatenate([quaternion_xyzw, position, velocity, gyro_deg_s]).astype("<f4")
-        self.records += struct.pack("<i", OP_CONVERT) + inputs.tobytes()
-        self.conversions += 1
+        self._add(OP_CONVERT, np.concatenate([quaternion_xyzw, position, velocity, gyro_deg_s]))
 
     def force(self, thrust: float, thrust_max: float) -> None:
-        self.records += struct.pack("<i", OP_FORCE) + np.array([thrust, thrust_max], "<f4").tobytes()
-        self.forces += 1
+        self._add(OP_FORCE, np.array([thrust, thrust_max]))
+
+    def _add(self, op: int, inputs: np.ndarray) -> None:
+        self.records += struct.pack("<i", op) + inputs.astype("<f4").tobytes()
+        self.answering.append(op)
 
 
 @dataclass
@@ -178,10 +179,10 @@ def _answers(program: Program, data: bytes) -> McuAnswers:
     overhead, calibration, memory_bytes = struct.unpack_from("<3I", data)
     instructions_per_tick = CALIBRATION_INSTRUCTIONS / calibration
     offset = 12
-    steps = np.zeros((program.steps, 10))
-    states, forces = np.zeros((program.conversions, 12)), np.zeros(program.forces)
+    steps = np.zeros((program.count(OP_STEP), 10))
+    states, forces = np.zeros((program.count(OP_CONVERT), 12)), np.zeros(program.count(OP_FORCE))
     counts = {OP_STEP: 0, OP_CONVERT: 0, OP_FORCE: 0}
-    for (op,) in struct.iter_unpack("<i", _ops(program)):
+    for op in program.answering:
         k = counts[op]
         if op == OP_STEP:
             steps[k] = STEP_ANSWER.unpack_from(data, offset)
@@ -197,18 +198,6 @@ def _answers(program: Program, data: bytes) -> McuAnswers:
         raise ExportError(f"the emulated MCU answered {len(data)} bytes, expected {offset}")
     instructions = np.round((steps[:, 8] - overhead) * instructions_per_tick)
     return McuAnswers(steps[:, :4], steps[:, 4:8], instructions, steps[:, 9], states, forces, memory_bytes)
-
-
-def _ops(program: Program) -> bytes:
-    """The operation codes of ``program``'s records that answer, in order."""
-    sizes = {OP_RESET: 0, OP_STEP: 64, OP_CONVERT: 52, OP_FORCE: 8}
-    ops, offset, records = bytearray(), 0, bytes(program.records)
-    while offset < len(records):
-        (op,) = struct.unpack_from("<i", records, offset)
-        offset += 4 + sizes[op]
-        if op != OP_RESET:
-            ops += struct.pack("<i", op)
-    return bytes(ops)
 
 
 def cost(toolchain: Toolchain, build: McuBuild, answers: McuAnswers) -> dict[str, float | int]:
