@@ -31,7 +31,7 @@ from quadcurr.export import mcu
 from quadcurr.export.c_source import render_c
 from quadcurr.export.compiled import CompiledPolicy, compile_library
 from quadcurr.export.contract import contract_for
-from quadcurr.export.parity import random_inputs
+from quadcurr.export.parity import random_inputs, relative_rpm_error
 from quadcurr.export.writer import PARITY_TOLERANCE, export_policy
 from quadcurr.sim import SimSettings, make_simulator
 from quadcurr.task.observation import ObservationSettings
@@ -121,11 +121,6 @@ def replay(step, reset, states: np.ndarray, targets: np.ndarray) -> np.ndarray:
     return out
 
 
-def relative(got: np.ndarray, expected: np.ndarray, hover_rpm: float) -> float:
-    floor = 0.1 * hover_rpm  # as the export's parity check measures a near-zero command
-    return float(np.max(np.abs(got - expected) / np.maximum(np.abs(expected), floor)))
-
-
 @pytest.fixture(scope="module", params=["shipped", "crazyflie_shaped"])
 def on_mcu(request, toolchain, tmp_path_factory) -> dict:
     """One emulator run per policy: the random inputs (each after a reset), the edge inputs,
@@ -171,15 +166,15 @@ def test_the_mcu_agrees_with_load_policy_and_the_host_build(on_mcu) -> None:
     report = {}
     for part in ("singles", "flights"):
         report[part] = {
-            "mcu_vs_policy": relative(on_mcu["mcu"][part], on_mcu["expected"][part], hover),
-            "host_vs_policy": relative(on_mcu["host"][part], on_mcu["expected"][part], hover),
-            "mcu_vs_host": relative(on_mcu["mcu"][part], on_mcu["host"][part], hover),
+            "mcu_vs_policy": relative_rpm_error(on_mcu["mcu"][part], on_mcu["expected"][part], hover),
+            "host_vs_policy": relative_rpm_error(on_mcu["host"][part], on_mcu["expected"][part], hover),
+            "mcu_vs_host": relative_rpm_error(on_mcu["mcu"][part], on_mcu["host"][part], hover),
         }
         assert report[part]["mcu_vs_policy"] < AGAINST_POLICY, report
         assert report[part]["host_vs_policy"] < AGAINST_POLICY, report
         assert report[part]["mcu_vs_host"] < AGAINST_HOST, report
     edges = on_mcu["edges"]
-    assert relative(on_mcu["mcu"]["singles"][edges], on_mcu["host"]["singles"][edges], hover) < AGAINST_HOST
+    assert relative_rpm_error(on_mcu["mcu"]["singles"][edges], on_mcu["host"]["singles"][edges], hover) < AGAINST_HOST
     assert len(on_mcu["mcu"]["flights"]) == SEQUENCES * SEQUENCE_STEPS
     print(report)
 
@@ -246,7 +241,7 @@ def test_a_soft_float_build_and_a_wrong_sign_are_caught(toolchain, tmp_path: Pat
         program.step(state, target)
     answers = mcu.run_program(toolchain, wrong, program, tmp_path / "wrong")
     expected = replay(policy, policy.reset, states[:, None], targets)[:, 0]
-    assert relative(answers.rpm, expected, policy.header.hover_rpm) > 10 * AGAINST_POLICY
+    assert relative_rpm_error(answers.rpm, expected, policy.header.hover_rpm) > 10 * AGAINST_POLICY
 
 
 def test_export_writes_the_mcu_cost_and_refuses_one_that_does_not_fit(toolchain, tmp_path: Path) -> None:

@@ -34,15 +34,18 @@ def random_inputs(rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndar
     return states, targets
 
 
+def relative_rpm_error(got: np.ndarray, expected: np.ndarray, hover_rpm: float) -> float:
+    """The largest |got − expected| / expected over RPMs; commands below a tenth of hover (only a
+    motor correction gives them) are measured against a tenth of hover: there float32's square
+    root of a near-zero thrust is ill-conditioned, and the thrust is under 1 % of hover's."""
+    return float(np.max(np.abs(got - expected) / np.maximum(np.abs(expected), RPM_FLOOR * hover_rpm)))
+
+
 def max_relative_error(
     policy: LearnedPolicy, exported: Step, reset: Callable[[int], None], n: int, steps: int, seed: int
 ) -> float:
-    """The largest |RPM_export − RPM_policy| / RPM_policy over ``n`` drones flown ``steps``
-    random steps each, both reset first (float64 NumPy policy as the reference). Commands
-    below a tenth of hover (only a motor correction gives them) are measured against a tenth
-    of hover: there float32's square root of a near-zero thrust is ill-conditioned, and the
-    thrust is under 1 % of hover's."""
-    floor = RPM_FLOOR * policy.header.hover_rpm
+    """:func:`relative_rpm_error` of the export against the policy over ``n`` drones flown
+    ``steps`` random steps each, both reset first (float64 NumPy policy as the reference)."""
     rng = np.random.default_rng(seed)
     policy.reset(n)
     reset(n)
@@ -51,5 +54,5 @@ def max_relative_error(
         states, targets = random_inputs(rng, n)
         expected = policy(states, targets)
         got = exported(states, targets)
-        worst = max(worst, float(np.max(np.abs(got - expected) / np.maximum(np.abs(expected), floor))))
+        worst = max(worst, relative_rpm_error(got, expected, policy.header.hover_rpm))
     return worst

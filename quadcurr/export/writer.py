@@ -19,7 +19,7 @@ from quadcurr.export.c_source import render_c
 from quadcurr.export.compiled import CompiledPolicy, compile_library
 from quadcurr.export.contract import contract_for
 from quadcurr.export.onnx_model import OnnxController, build_onnx
-from quadcurr.export.parity import RPM_FLOOR, max_relative_error, random_inputs
+from quadcurr.export.parity import max_relative_error, random_inputs, relative_rpm_error
 from quadcurr.provenance import git_commit
 from quadcurr.vehicle import Vehicle
 
@@ -113,10 +113,8 @@ def _on_the_mcu(policy: LearnedPolicy, export_dir: Path, work: Path, seed: int) 
     answers = mcu.run_program(toolchain, build, program, work)
     policy.reset(1)
     expected = np.array([policy(state, target) for state, target in zip(states, targets, strict=True)])
-    floor = RPM_FLOOR * policy.header.hover_rpm
-    worst = float(np.max(np.abs(answers.rpm - expected) / np.maximum(np.abs(expected), floor)))
     return mcu.cost(toolchain, build, answers) | {
-        "max_relative_rpm_error": worst,
+        "max_relative_rpm_error": relative_rpm_error(answers.rpm, expected, policy.header.hover_rpm),
         "hard_float": mcu.hard_float(toolchain, build.elf),
     }
 
