@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
+from collections import Counter
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -70,6 +71,7 @@ class Tracker:
         self.settings = settings
         self._client: Any = None
         self._experiment_id: str | None = None
+        self._logged: dict[str, Counter[tuple[str, int]]] = {}  # a reopened run's points, by (key, step)
 
     @property
     def client(self) -> Any:
@@ -99,9 +101,16 @@ class Tracker:
         return run.info.run_id
 
     def reopen(self, run_id: str | None) -> None:
-        """Mark a run that a resumed training continues as running again."""
+        """Mark a run that a resumed training continues as running again. A resume replays
+        exactly from its checkpoint, and what the killed process logged after that
+        checkpoint is in the run already: :meth:`metrics` skips each point it holds, so every
+        metric keeps one value per step."""
         if run_id is not None and self.enabled:
             self.client.update_run(run_id, status="RUNNING")
+            keys = self.client.get_run(run_id).data.metrics
+            self._logged[run_id] = Counter(
+                (key, point.step) for key in keys for point in self.client.get_metric_history(run_id, key)
+            )
 
     def params(self, run_id: str | None, values: Mapping[str, Any]) -> None:
         if run_id is None:
@@ -120,8 +129,15 @@ class Tracker:
         from mlflow.entities import Metric
 
         now = int(time.time() * 1000)
-        batch = [Metric(k, float(v), now, int(step)) for k, v in values.items()]
-        self.client.log_batch(run_id, metrics=batch)
+        logged = self._logged.get(run_id, Counter())
+        batch = []
+        for key, value in values.items():
+            if logged[(key, int(step))] > 0:  # logged before the resume (see reopen)
+                logged[(key, int(step))] -= 1
+            else:
+                batch.append(Metric(key, float(value), now, int(step)))
+        if batch:
+            self.client.log_batch(run_id, metrics=batch)
 
     def artifact(self, run_id: str | None, path: Path, folder: str | None = None) -> None:
         if run_id is not None:

@@ -1,9 +1,11 @@
-"""A training killed with SIGKILL resumes at its last checkpoint, in the same MLflow runs."""
+"""A training killed with SIGKILL resumes at its last checkpoint, in the same MLflow runs, and
+ends as the uninterrupted run does."""
 
 from __future__ import annotations
 
 import json
 import os
+import random
 import signal
 import subprocess
 import sys
@@ -14,11 +16,13 @@ import pytest
 from mlflow.tracking import MlflowClient
 from omegaconf import open_dict
 
+from quadcurr.errors import ConfigError
 from quadcurr.runfiles import CHECKPOINT
 from quadcurr.training import stage as stage_module
 from quadcurr.training.runner import train
 
 STAGE_CAP = 24576
+KILL_INSIDE = Path(__file__).with_name("kill_inside.py")
 
 
 def _default_sigint() -> None:
@@ -27,9 +31,12 @@ def _default_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
-def quadcurr(*args: str, cwd: Path) -> subprocess.Popen:
+def quadcurr(*args: str, cwd: Path, killed_inside: tuple[str, int] | None = None) -> subprocess.Popen:
+    """``quadcurr <args>`` in a process of its own; ``killed_inside``: (place, n) it kills
+    itself at (``tests/kill_inside.py``)."""
+    runner = ["-m", "quadcurr.cli"] if killed_inside is None else [str(KILL_INSIDE), *map(str, killed_inside)]
     return subprocess.Popen(
-        [sys.executable, "-m", "quadcurr.cli", *args],
+        [sys.executable, *runner, *args],
         cwd=cwd,
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
@@ -159,3 +166,128 @@ def test_ctrl_c_saves_a_checkpoint_and_says_how_to_resume(tmp_path: Path) -> Non
     client = MlflowClient(uri)
     runs = client.search_runs([client.get_experiment_by_name("quadcurr").experiment_id])
     assert {r.info.status for r in runs} == {"KILLED"}
+
+
+# A small real-Crazyflie curriculum that exercises every piece of state a resume must restore:
+# memory and observers, a drawn mismatch with latency and noise (the realistic spread at half),
+# an automatic curriculum's checks, keep-best spec checks on two check sets.
+EXACT_RUN = [
+    "curriculum=crazyflie",
+    "vehicle=cf21",
+    "curriculum.warmup=false",
+    "+curriculum.stages.omega1.enabled=false",
+    "+curriculum.stages.omega2.enabled=false",
+    "+curriculum.stages.onboard.enabled=false",
+    "+curriculum.stages.realistic.autocurriculum.start=0.5",
+    "curriculum.stages.realistic.autocurriculum.every=2048",
+    "+curriculum.stages.realistic.autocurriculum.trials=16",
+    "experiment=smoke",
+    "budget.stop.max_timesteps=16384",
+    "budget.checkpoint_every=4096",
+    "budget.stop.spec={every: 4096, trials: 16, seconds: 2.0, success_rate: 1.0, keep_best: true}",
+    "evaluation.enabled=false",
+    "progress=false",
+]
+WALL_CLOCK = ("wall_clock", "samples_per_s")  # what may differ between two runs of one machine
+
+
+def metric_histories(uri: str) -> dict[tuple[str, str], list[tuple[int, float]]]:
+    """Every run's every metric history, by (run name, key), as (step, value) in logged order."""
+    client = MlflowClient(uri)
+    experiment = client.get_experiment_by_name("quadcurr")
+    histories = {}
+    for run in client.search_runs([experiment.experiment_id]):
+        assert run.info.status == "FINISHED", run.info.run_name
+        for key in run.data.metrics:
+            points = client.get_metric_history(run.info.run_id, key)
+            histories[(run.info.run_name, key)] = [(p.step, p.value) for p in sorted(points, key=lambda p: p.step)]
+    return histories
+
+
+def without_wall_clock(value):
+    if isinstance(value, dict):
+        return {
+            k: without_wall_clock(v) for k, v in value.items() if not any(w in k for w in WALL_CLOCK) and k != "mlflow_run_id"
+        }
+    if isinstance(value, list):
+        return [without_wall_clock(v) for v in value]
+    return value
+
+
+def test_a_run_killed_three_times_ends_exactly_as_the_uninterrupted_one(tmp_path: Path) -> None:
+    """kill -9 inside a checkpoint write, inside a spec check and at a random moment, resumed
+    after each: the same policies byte for byte, the same summary, and every MLflow metric
+    with the uninterrupted run's values at the same steps, one per step."""
+    reference, killed = tmp_path / "reference", tmp_path / "killed"
+    uri = {run: f"sqlite:///{tmp_path}/{run.name}.db" for run in (reference, killed)}
+
+    def train(run: Path, *extra: str, killed_inside: tuple[str, int] | None = None) -> subprocess.Popen:
+        args = [*EXACT_RUN, f"mlflow.tracking_uri={uri[run]}", f"hydra.run.dir={run}"] if not extra else list(extra)
+        return quadcurr("train", *args, cwd=tmp_path, killed_inside=killed_inside)
+
+    def ends(proc: subprocess.Popen, returncode: int) -> None:
+        output = proc.communicate(timeout=300)[0]
+        assert proc.returncode == returncode, output
+
+    ends(train(reference), 0)
+    resume = f"resume={killed}"
+    ends(train(killed, killed_inside=("checkpoint", 2)), -signal.SIGKILL)
+    assert (killed / "1_omega3" / ".checkpoint.tmp.zip").exists(), "killed inside the write"
+    ends(train(killed, resume, killed_inside=("spec_check", 3)), -signal.SIGKILL)
+    third = train(killed, resume)
+    wait_for(killed / "2_realistic" / "checkpoint.zip", third)
+    time.sleep(random.Random(7).uniform(0.0, 4.0))
+    third.kill()  # SIGKILL
+    ends(third, -signal.SIGKILL)
+    ends(train(killed, resume), 0)
+
+    for policy in sorted(reference.glob("*/policy.npz")):
+        assert (killed / policy.relative_to(reference)).read_bytes() == policy.read_bytes(), policy.parent.name
+    summaries = [json.loads((run / "summary.json").read_text()) for run in (reference, killed)]
+    assert without_wall_clock(summaries[1]) == without_wall_clock(summaries[0])
+    expected, got = metric_histories(uri[reference]), metric_histories(uri[killed])
+    assert got.keys() == expected.keys()
+    for (run, key), points in expected.items():
+        steps = [step for step, _ in got[(run, key)]]
+        assert len(steps) == len(set(steps)), f"{run} {key}: a step logged twice"
+        assert len(points) == len({step for step, _ in points}), f"{run} {key}: a step logged twice without a kill"
+        if any(w in key for w in WALL_CLOCK):
+            assert steps == [step for step, _ in points], (run, key)
+        else:
+            assert got[(run, key)] == points, (run, key)
+
+
+def test_training_again_into_a_run_folder_continues_that_run_and_refuses_another(
+    composer, tmp_path: Path, monkeypatch, capsys
+) -> None:
+    """What a requeued SLURM job does: the same command into the same folder goes on with the
+    unfinished run; once it finished, answers with its summary; another config is refused."""
+    overrides = [
+        "curriculum=one_stage",
+        "experiment=smoke",
+        "budget.stop.max_timesteps=8192",
+        "budget.checkpoint_every=2048",
+        "evaluation.enabled=false",
+        "progress=false",
+        f"mlflow.tracking_uri=sqlite:///{tmp_path}/mlflow.db",
+    ]
+    real_save = stage_module.save_checkpoint
+
+    def killed_after_a_checkpoint(model, path, *args) -> None:
+        real_save(model, path, *args)
+        if path.name == CHECKPOINT:
+            raise RuntimeError("killed")
+
+    monkeypatch.setattr(stage_module, "save_checkpoint", killed_after_a_checkpoint)
+    run_dir = tmp_path / "run"
+    with pytest.raises(RuntimeError, match="killed"):
+        train(composer("train", overrides), run_dir)
+    monkeypatch.setattr(stage_module, "save_checkpoint", real_save)
+    summary = train(composer("train", overrides), run_dir)
+    err = capsys.readouterr().err
+    assert "continuing the unfinished run of this config" in err and "resuming stage omega3 at " in err
+    assert summary["stages"][0]["timesteps"] >= 8192
+    assert train(composer("train", overrides), run_dir) == summary
+    assert "holds this run, finished" in capsys.readouterr().err
+    with pytest.raises(ConfigError, match=r"hydra\.run\.dir"):
+        train(composer("train", [*overrides, "seed=1"]), run_dir)

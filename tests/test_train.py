@@ -350,7 +350,10 @@ def test_the_spec_check_flies_each_check_set_and_keeps_the_best_worst_case(compo
 
     child = next(r for r in mlflow_runs(tmp_path) if r.data.tags.get("mlflow.parentRunId"))
     history = MlflowClient(f"sqlite:///{tmp_path}/mlflow.db").get_metric_history(child.info.run_id, "eval/slow/success_rate")
-    assert [m.value for m in history] == slow
+    # the end's check is at the cap, the last periodic check's step: it decides, but MLflow keeps
+    # one value per step (the periodic one)
+    assert [m.value for m in history] == slow[:-1]
+    assert [m.step for m in history] == [0, 2048, 4096, 6144]
 
 
 def test_time_to_spec_counts_every_stage_until_the_last_first_met_its_check(composer, tmp_path: Path, monkeypatch) -> None:

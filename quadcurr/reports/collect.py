@@ -90,20 +90,21 @@ def collect(client, f: RunFilter) -> Collected:  # type: ignore[no-untyped-def]
             }
         )
         for child in sorted(by_parent.get(parent.info.run_id, []), key=lambda r: int(r.data.tags["stage_index"])):
-            m = child.data.metrics
+            m, stage = child.data.metrics, child.data.tags["stage"]
+            totals = parent.data.metrics  # a finished curriculum's stage totals; an unfinished one: the last rollout's
             history = client.get_metric_history(child.info.run_id, "ecr")
             stage_rows.append(
                 base
                 | {
                     "stage_index": int(child.data.tags["stage_index"]),
-                    "stage": child.data.tags["stage"],
-                    "timesteps": m.get("stage_timesteps"),
-                    "wall_clock_s": m.get("wall_clock_s"),
+                    "stage": stage,
+                    "timesteps": totals.get(f"{stage}/timesteps", m.get("stage_timesteps")),
+                    "wall_clock_s": totals.get(f"{stage}/wall_clock_s", m.get("wall_clock_s")),
                     "final_ecr": m.get("final_ecr"),
                     "end_step": max((h.step for h in history), default=None),
                 }
             )
-            ecr_rows += [base | {"stage": child.data.tags["stage"], "step": h.step, "ecr": h.value} for h in history]
+            ecr_rows += [base | {"stage": stage, "step": h.step, "ecr": h.value} for h in history]
             if "difficulty" in m:
                 difficulty_rows += [
                     base | {"step": h.step, "difficulty": h.value}

@@ -23,18 +23,23 @@ UPDATE_METRICS = (
 class RolloutMonitor(BaseCallback):
     """``at_start()`` before the first rollout and ``after_rollout(metrics)`` after each one
     return whether learning goes on; learning stops at the next environment step after a
-    False (SB3 checks a callback once per step)."""
+    False (SB3 checks a callback once per step). ``before_rollout()`` runs at each rollout
+    boundary (after an update, before the next rollout), where a checkpoint can be exact."""
 
     def __init__(
         self,
         at_start: Callable[[], bool],
+        before_rollout: Callable[[], None],
         after_rollout: Callable[[dict[str, float]], bool],
         max_episode_steps: int,
         progress_bar: tuple[str, int, int] | None,
+        update_metrics: dict[str, float] | None = None,
     ) -> None:
-        """``progress_bar``: (label, total, done) timesteps, or None for no bar."""
+        """``progress_bar``: (label, total, done) timesteps, or None for no bar;
+        ``update_metrics``: a resumed learner's latest update statistics (:meth:`update_metrics`)."""
         super().__init__()
-        self.at_start, self.after_rollout = at_start, after_rollout
+        self.at_start, self.before_rollout, self.after_rollout = at_start, before_rollout, after_rollout
+        self._restored_update = update_metrics or {}
         self.max_episode_steps = max_episode_steps
         self._bar_spec = progress_bar
         self._returns: list[float] = []
@@ -44,6 +49,8 @@ class RolloutMonitor(BaseCallback):
         self._start_steps = 0
 
     def _on_training_start(self) -> None:
+        for key, value in self._restored_update.items():  # SB3 builds a fresh logger in learn()
+            self.model.logger.record(key, value)
         self._go_on = self.at_start()
         self._start_steps = self.model.num_timesteps
         if self._bar_spec is not None:
@@ -51,6 +58,9 @@ class RolloutMonitor(BaseCallback):
 
             label, total, done = self._bar_spec
             self._bar = tqdm(total=total, initial=done, desc=label, unit="step", unit_scale=True, dynamic_ncols=True)
+
+    def _on_rollout_start(self) -> None:
+        self.before_rollout()
 
     def _on_step(self) -> bool:
         infos = self.locals["infos"]
@@ -71,14 +81,14 @@ class RolloutMonitor(BaseCallback):
                 "truncation_rate": float(np.mean(lengths < self.max_episode_steps)),
             }
             self._returns, self._lengths = [], []
-        metrics |= self._last_update()
+        metrics |= self.update_metrics()
         self._go_on = self.after_rollout(metrics)
         if self._bar is not None:
             assert self._bar_spec is not None
             self._bar.update(self._bar_spec[2] + self.model.num_timesteps - self._start_steps - self._bar.n)
             self._bar.set_postfix(ecr=f"{metrics.get('ecr', float('nan')):.0f}", refresh=False)
 
-    def _last_update(self) -> dict[str, float]:
+    def update_metrics(self) -> dict[str, float]:
         """SB3's statistics of the latest PPO update (KL, clip fraction, losses, noise std):
         they are recorded after its log dump, so at rollout end they are the previous update's."""
         values = self.model.logger.name_to_value

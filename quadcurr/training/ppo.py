@@ -31,6 +31,7 @@ from quadcurr.envs.vec_env import QuadVecEnv
 from quadcurr.errors import PolicyLoadError
 from quadcurr.task.observation import ObservationSettings
 from quadcurr.training.policy import BoundedMeanPolicy
+from quadcurr.training.resume_state import ResumeState
 from quadcurr.training.settings import PPOSettings
 from quadcurr.training.widening import observed_columns, widen
 
@@ -111,8 +112,9 @@ def load_ppo(path: Path, env: VecEnv, s: PPOSettings, seed: int, observation: Ob
     return model
 
 
-def save_checkpoint(model: PPO, path: Path, s: PPOSettings, header: PolicyHeader) -> None:
-    """``model`` as an SB3 zip plus ``quadcurr.json`` (step count, networks, policy header),
+def save_checkpoint(model: PPO, path: Path, s: PPOSettings, header: PolicyHeader, resume: ResumeState | None = None) -> None:
+    """``model`` as an SB3 zip plus ``quadcurr.json`` (step count, networks, policy header)
+    and, for a checkpoint to resume from, the rest of the run's state (``resume``),
     replacing ``path`` in one step so a kill never leaves half a file."""
     metadata = {
         "format": FORMAT_VERSION,
@@ -124,6 +126,8 @@ def save_checkpoint(model: PPO, path: Path, s: PPOSettings, header: PolicyHeader
         model.save(tmp)
         with zipfile.ZipFile(tmp, "a") as archive:
             archive.writestr(METADATA, json.dumps(metadata, indent=2))
+            if resume is not None:
+                resume.write(archive)
 
 
 def _bootstrap_in_env(model: PPO) -> PPO:

@@ -7,6 +7,7 @@ import dataclasses
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from quadcurr.atomicfiles import write_atomic
 from quadcurr.runfiles import PROGRESS_FILE
@@ -35,6 +36,22 @@ class StageProgress:
     difficulty: float | None = None
     difficulty_history: list[tuple[int, float, float | None]] = field(default_factory=list)
     last_difficulty_check_at: int = 0
+
+    @classmethod
+    def from_dict(cls, values: dict[str, Any]) -> StageProgress:
+        """From its JSON form (``dataclasses.asdict``), its pairs as tuples again."""
+        s = dict(values)
+        s["ecr_history"] = [tuple(p) for p in s["ecr_history"]]
+        s["difficulty_history"] = [tuple(p) for p in s.get("difficulty_history", [])]
+        for key in ("best_score", "spec_met_at"):
+            if s.get(key) is not None:
+                s[key] = tuple(s[key])
+        return cls(**s)
+
+    def take(self, other: StageProgress) -> None:
+        """Become ``other`` in place (the runner holds this object)."""
+        for f in dataclasses.fields(self):
+            setattr(self, f.name, getattr(other, f.name))
 
     @property
     def final_ecr(self) -> float | None:
@@ -65,12 +82,5 @@ class RunState:
     @classmethod
     def load(cls, run_dir: Path) -> RunState:
         data = json.loads((run_dir / PROGRESS_FILE).read_text())
-        stages = []
-        for s in data["stages"]:
-            s["ecr_history"] = [tuple(p) for p in s["ecr_history"]]
-            s["difficulty_history"] = [tuple(p) for p in s.get("difficulty_history", [])]
-            for key in ("best_score", "spec_met_at"):
-                if s.get(key) is not None:
-                    s[key] = tuple(s[key])
-            stages.append(StageProgress(**s))
+        stages = [StageProgress.from_dict(s) for s in data["stages"]]
         return cls(data["parent_run_id"], stages, data["started_at"])

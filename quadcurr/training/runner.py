@@ -112,12 +112,10 @@ class CurriculumRunner:
         return self._finish(state, previous)
 
     def _log_stage_end(self, record: StageProgress, stage_dir: Path) -> None:
+        # the stage's totals go to the parent run when the curriculum ends (_stage_metrics): here
+        # they would be a second value at the last rollout's step
         final_ecr = float("nan") if record.final_ecr is None else record.final_ecr
-        self.tracker.metrics(
-            record.run_id,
-            {"final_ecr": final_ecr, "wall_clock_s": record.wall_clock_s, "stage_timesteps": record.timesteps},
-            record.end_timesteps,
-        )
+        self.tracker.metrics(record.run_id, {"final_ecr": final_ecr}, record.end_timesteps)
         self.tracker.tag(record.run_id, "stop_reason", str(record.stop_reason))
         self.tracker.tag(record.run_id, "attempts", str(record.attempt))
         self.tracker.artifact(record.run_id, stage_dir / FINAL, "checkpoint")
@@ -149,7 +147,6 @@ class CurriculumRunner:
             # relative to the run directory, so a copied or moved run still names its policy
             "policy": relative_to_run(policy, self.run_dir) if policy else None,
         }
-        write_atomic(self.run_dir / SUMMARY_FILE, json.dumps(summary, indent=2))
         parent, step = state.parent_run_id, summary["total_timesteps"]
         totals = {"total_timesteps": summary["total_timesteps"], "total_wall_clock_s": summary["total_wall_clock_s"]}
         if summary["time_to_spec"] is not None:
@@ -160,7 +157,7 @@ class CurriculumRunner:
             self.tracker.artifact(parent, self.run_dir / ECR_FIGURE)
         if self.plan.evaluation is not None and policy is not None:
             summary["final_evaluation"] = self._evaluate_final(policy, parent, step)
-            write_atomic(self.run_dir / SUMMARY_FILE, json.dumps(summary, indent=2))
+        write_atomic(self.run_dir / SUMMARY_FILE, json.dumps(summary, indent=2))  # the run is done
         self.tracker.artifact(parent, self.run_dir / SUMMARY_FILE)
         self.tracker.finish(parent)
         return json.loads(json.dumps(summary))  # as summary.json holds it (its tuples as lists)
@@ -244,16 +241,31 @@ def write_ecr_figure(curriculum: str, state: RunState, path: Path) -> bool:
 
 
 def train(cfg: DictConfig, run_dir: Path, tags: dict[str, str] | None = None) -> dict[str, Any]:
-    """Validate ``cfg`` and run its curriculum in ``run_dir``, or resume ``cfg.resume``."""
+    """Validate ``cfg`` and run its curriculum in ``run_dir``, or resume ``cfg.resume``.
+
+    A ``run_dir`` that holds a run of this very config already is continued (a SLURM job
+    requeued after its time limit or a preemption starts again in its own directory), or,
+    if that run finished, answered with its summary."""
     if cfg.get("resume"):
         run_dir = Path(cfg.resume)
         if not (run_dir / PROGRESS_FILE).exists():
             raise ConfigError("resume", f"{run_dir} is not a quadcurr train run (no {PROGRESS_FILE})")
         print(f"resuming {run_dir} with the config it was started with", file=sys.stderr)
-        saved = OmegaConf.load(run_dir / CONFIG_FILE)
-        assert isinstance(saved, DictConfig)
-        plan = load_plan(saved)
-        state = RunState.load(run_dir)
-        return CurriculumRunner(plan, saved, run_dir, tags or {}).run(state)
+        return _resume(run_dir, tags)
     plan = load_plan(cfg)
+    if (run_dir / PROGRESS_FILE).exists():
+        if (run_dir / CONFIG_FILE).read_text() != OmegaConf.to_yaml(cfg, resolve=True):
+            raise ConfigError("hydra.run.dir", f"{run_dir} holds a run of another config: train elsewhere, or resume={run_dir}")
+        if (run_dir / SUMMARY_FILE).exists():
+            print(f"{run_dir} holds this run, finished", file=sys.stderr)
+            return json.loads((run_dir / SUMMARY_FILE).read_text())
+        print(f"continuing the unfinished run of this config in {run_dir}", file=sys.stderr)
+        return _resume(run_dir, tags)
     return CurriculumRunner(plan, cfg, run_dir, tags or {}).run()
+
+
+def _resume(run_dir: Path, tags: dict[str, str] | None) -> dict[str, Any]:
+    """Go on with the run in ``run_dir`` with the config it was started with."""
+    saved = OmegaConf.load(run_dir / CONFIG_FILE)
+    assert isinstance(saved, DictConfig)
+    return CurriculumRunner(load_plan(saved), saved, run_dir, tags or {}).run(RunState.load(run_dir))

@@ -8,6 +8,7 @@ happens next lives in this module.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import sys
 import time
@@ -22,6 +23,7 @@ from quadcurr.controllers.checkpoint import POLICY_TENSORS, read_tensors
 from quadcurr.controllers.learned import LearnedPolicy
 from quadcurr.controllers.loading import policy_from_state_dict
 from quadcurr.envs.vec_env import QuadVecEnv
+from quadcurr.errors import PolicyLoadError
 from quadcurr.evaluation.metrics import trial_metrics
 from quadcurr.evaluation.rollout import draw_mismatch, fly
 from quadcurr.runfiles import BEST, CHECKPOINT, FINAL, POLICY_FILE
@@ -31,9 +33,11 @@ from quadcurr.task.dynamics import DynamicsRanges
 from quadcurr.task.settings import TaskSettings
 from quadcurr.training.autocurriculum import start_distribution, task_at, training_starts
 from quadcurr.training.curriculum import Stage, TrainPlan
+from quadcurr.training.interrupt import StopAtBoundary
 from quadcurr.training.monitor import RolloutMonitor
 from quadcurr.training.ppo import load_ppo, new_ppo, save_checkpoint
 from quadcurr.training.progress import StageProgress
+from quadcurr.training.resume_state import ResumeState, read_resume_state
 
 EVAL_SEED = 12345  # the spec checks fly the same starts at every check
 SPEC_CHECK_SECONDS = 8.0  # an automatic curriculum's checks when the stage has no spec rule (experiment=smoke)
@@ -114,6 +118,10 @@ class StageRun:
         self.model: Any = None
         self.env: QuadVecEnv | None = None
         self.resumed_at: int | None = None  # the attempt's samples at a resume from its checkpoint
+        self._monitor: RolloutMonitor | None = None
+        self._checkpoint_due = False  # a rollout asked for a checkpoint at the next boundary
+        self._interrupt = StopAtBoundary()
+        self._checked_at: int | None = None  # the step of the last spec check a rollout logged
         self._clock = 0.0
 
     # the stage ------------------------------------------------------------------------------
@@ -136,8 +144,8 @@ class StageRun:
             self._save(FINAL)
         policy = policy_from_state_dict(read_tensors(final, POLICY_TENSORS), self.plan.policy_header(stage))
         policy.save(self.stage_dir / POLICY_FILE)
+        self.save_progress()  # the stage is done; only then its checkpoint goes
         (self.stage_dir / CHECKPOINT).unlink(missing_ok=True)
-        self.save_progress()
 
     @property
     def _keep_best(self) -> bool:
@@ -160,14 +168,15 @@ class StageRun:
         if stage.auto is not None and record.difficulty is None:  # a fresh auto stage: at the rule's start
             record.difficulty = stage.auto.start
             record.difficulty_history.append((record.timesteps, stage.auto.start, None))
+        resume = self._resume_state()
+        if resume is not None:  # the record as it stood at the checkpoint (progress.json may be a save behind)
+            record.take(StageProgress.from_dict(resume.record))
         domain, dynamics = self._training_starts()
         env = QuadVecEnv(stage.ppo.n_envs, self.plan.vehicle, self.plan.sim, self._training_task(), domain, seed, dynamics)
         self.env = env
-        if (self.stage_dir / CHECKPOINT).exists():  # resuming this attempt
+        if resume is not None:  # resuming this attempt where its checkpoint stands
             self.model = load_ppo(self.stage_dir / CHECKPOINT, env, stage.ppo, seed, stage.task.observation)
-            # The learner's own count: a kill between the checkpoint and progress.json leaves
-            # the record one save behind, and the cap must count from where the learner is.
-            record.timesteps = self.model.num_timesteps - record.start_timesteps
+            resume.apply(self.model, env)
             self.resumed_at = self._attempt_timesteps
             attempt = f", attempt {record.attempt}" if record.attempt > 1 else ""
             print(
@@ -182,13 +191,17 @@ class StageRun:
             else:
                 self.model = load_ppo(first, env, stage.ppo, seed, stage.task.observation)
             self.model.num_timesteps = record.end_timesteps
-        monitor = RolloutMonitor(self._at_start, self.after_rollout, env.task.max_steps, self._progress_bar_label())
+        self._monitor = RolloutMonitor(
+            self._at_start,
+            self._before_rollout,
+            self.after_rollout,
+            env.task.max_steps,
+            self._progress_bar_label(),
+            None if resume is None else resume.update_metrics,
+        )
         remaining = stage.stop.max_timesteps - self._attempt_timesteps
-        try:
-            self.model.learn(total_timesteps=remaining, callback=monitor, reset_num_timesteps=False)
-        except KeyboardInterrupt:
-            self._save(CHECKPOINT)
-            raise
+        with self._interrupt:
+            self.model.learn(total_timesteps=remaining, callback=self._monitor, reset_num_timesteps=False)
         record.timesteps = self.model.num_timesteps - record.start_timesteps
         last_success = None
         spec = stage.stop.spec
@@ -211,9 +224,33 @@ class StageRun:
                 self.record.stop_reason = "spec_reached"
         return self.record.stop_reason is None
 
+    def _resume_state(self) -> ResumeState | None:
+        """The state of this attempt's checkpoint, if it has one; a checkpoint of an earlier
+        attempt (a kill while a new one began) is removed."""
+        path = self.stage_dir / CHECKPOINT
+        if not path.exists():
+            return None
+        resume = read_resume_state(path)
+        if resume is None:
+            raise PolicyLoadError(
+                f"{path} holds the learner but not the run's state (an older quadcurr wrote it): it cannot be resumed"
+            )
+        if resume.record.get("attempt") != self.record.attempt:
+            path.unlink()
+            return None
+        return resume
+
+    def _before_rollout(self) -> None:
+        """At a rollout boundary: the checkpoint that a rollout or a Ctrl-C asked for."""
+        if self._checkpoint_due or self._interrupt.requested:
+            self._checkpoint_due = False
+            self._save(CHECKPOINT, resumable=True)
+        if self._interrupt.requested:
+            raise KeyboardInterrupt
+
     def after_rollout(self, metrics: dict[str, float]) -> bool:
         """After each rollout (before PPO updates on it): book-keeping, the stop rules, the
-        periodic checkpoint. Returns whether to go on."""
+        periodic checkpoint (written at the next rollout boundary). Returns whether to go on."""
         stop, record = self.stage.stop, self.record
         previous = record.timesteps
         record.timesteps = self.model.num_timesteps - record.start_timesteps
@@ -235,6 +272,7 @@ class StageRun:
             result = self._spec_check()
             success = result["eval/success_rate"]
             metrics |= result  # logged with this rollout's metrics
+            self._checked_at = self.model.num_timesteps
             if auto is not None:
                 metrics |= self._move_difficulty(success)
         if record.timesteps >= stop.min_timesteps and record.stop_reason is None:
@@ -245,7 +283,7 @@ class StageRun:
         self.log_metrics(metrics, self.model.num_timesteps)
         if record.timesteps - record.last_checkpoint_at >= self.plan.run.checkpoint_every:
             record.last_checkpoint_at = record.timesteps
-            self._save(CHECKPOINT)
+            self._checkpoint_due = True
         return record.stop_reason is None
 
     # the automatic curriculum ---------------------------------------------------------------
@@ -289,8 +327,8 @@ class StageRun:
 
     def _move_difficulty(self, success: float) -> dict[str, float]:
         """Apply the rule to a check's ``success``; a change applies to the next episodes, is
-        recorded with the success that caused it, and is saved with a checkpoint at once, so a
-        resumed run goes on from the same schedule. Returns the metrics to log."""
+        recorded with the success that caused it, and is saved with a checkpoint at the next
+        rollout boundary. Returns the metrics to log."""
         auto, record = self.stage.auto, self.record
         assert auto is not None and self.env is not None
         before = self._difficulty
@@ -301,7 +339,7 @@ class StageRun:
             self.env.task.set_start_distribution(*self._training_starts())
             self.env.task.set_out_of_bounds(self._training_task().out_of_bounds)
             record.last_checkpoint_at = record.timesteps
-            self._save(CHECKPOINT)
+            self._checkpoint_due = True
             print(
                 f"stage {self.stage.name}: difficulty {before:.2f} -> {after:.2f} ({success:.1%} met the spec)", file=sys.stderr
             )
@@ -322,13 +360,17 @@ class StageRun:
         return result
 
     def _logged(self, result: dict[str, float]) -> float:
-        """Log a spec check on its own; its success rate."""
-        self.log_metrics(result, self.model.num_timesteps)
+        """Log a spec check on its own; its success rate. Where the last rollout logged a
+        check at this step already (an attempt that ends at its cap), the metrics keep that
+        one value per step."""
+        if self._checked_at != self.model.num_timesteps:
+            self.log_metrics(result, self.model.num_timesteps)
         return result["eval/success_rate"]
 
     def _start_over(self, last_success: float | None) -> bool:
         """After an attempt that reached the cap: begin the next one if the spec check failed
-        and attempts are left. The old checkpoint goes first, so a resume never mixes them."""
+        and attempts are left. The new attempt is recorded before the old checkpoint goes (a
+        resume discards a checkpoint of another attempt), so a kill between them loses neither."""
         stage, record = self.stage, self.record
         spec = stage.stop.spec
         if record.stop_reason is not None or spec is None or last_success is None or record.attempt >= stage.stop.attempts:
@@ -337,10 +379,10 @@ class StageRun:
         score = record.best_score[0] if spec.keep_best and record.best_score is not None else last_success
         if score >= spec.success_rate:
             return False
-        (self.stage_dir / CHECKPOINT).unlink(missing_ok=True)
         record.attempt += 1
         record.attempt_start = record.last_eval_at = record.last_checkpoint_at = record.timesteps
         self.save_progress()
+        (self.stage_dir / CHECKPOINT).unlink(missing_ok=True)
         self.log_metrics({"attempt": record.attempt}, self.model.num_timesteps)
         print(
             f"stage {stage.name}: spec not met within {stage.stop.max_timesteps:,} steps; attempt "
@@ -350,10 +392,18 @@ class StageRun:
         return True
 
     # helpers --------------------------------------------------------------------------------
-    def _save(self, name: str) -> None:
-        """The learner and the progress that goes with it (its step count, best score)."""
-        save_checkpoint(self.model, self.stage_dir / name, self.stage.ppo, self.plan.policy_header(self.stage))
-        self.save_progress()
+    def _save(self, name: str, resumable: bool = False) -> None:
+        """The learner; ``resumable``: with the rest of the run's state, for the attempt to
+        go on from exactly here, and the progress file after it. A best policy leaves the
+        progress file alone: it is written only where a resume can start (an attempt's
+        start, a checkpoint, the stage's end)."""
+        resume = None
+        if resumable:
+            assert self._monitor is not None and self.env is not None
+            resume = ResumeState.take(self.model, self.env, self._monitor.update_metrics(), dataclasses.asdict(self.record))
+        save_checkpoint(self.model, self.stage_dir / name, self.stage.ppo, self.plan.policy_header(self.stage), resume)
+        if resumable:
+            self.save_progress()
 
     def _count_time(self) -> float:
         """Add the time since the last call to the stage's wall-clock; return it."""
