@@ -12,6 +12,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from mlflow.tracking import MlflowClient
 from slurm_cluster import PARTITION, local_cluster, missing_binaries
 from sweep_runs import parent_runs, smoke_sweep
 
@@ -71,3 +72,37 @@ def test_a_job_that_fails_on_the_cluster_is_reported_not_lost(cluster: dict[str,
     failed = next(r for r in parents if r.info.status == "FAILED")
     assert "must be positive" in failed.data.tags["error"]
     assert failed.data.tags["sweep"] == "sweep" and failed.data.tags["trial"] == "1"
+
+
+def test_a_job_past_its_time_limit_is_requeued_and_finishes_as_one_run(cluster: dict[str, str], tmp_path: Path) -> None:
+    """A one-minute limit on a training of over a minute: SLURM signals the job before the limit,
+    submitit requeues it, and the requeued job continues its run from the last checkpoint;
+    the sweep's result is that one run, finished, with one value per step."""
+    result = slurm_sweep(
+        tmp_path,
+        cluster,
+        "curriculum=one_stage",
+        "budget.stop.max_timesteps=1000000",
+        "budget.checkpoint_every=16384",
+        "evaluation.enabled=false",
+        "hydra.launcher.timeout_min=1",
+        "hydra.launcher.signal_delay_s=20",
+        "hydra.launcher.max_num_timeout=10",
+    )
+    assert result.returncode == 0, result.stderr[-3000:]
+    (parent,) = parent_runs(tmp_path)
+    assert parent.info.status == "FINISHED"
+    job_dir = tmp_path / "sweep" / "0_one_stage_seed0"
+    summary = json.loads((job_dir / "summary.json").read_text())
+    assert summary["mlflow_run_id"] == parent.info.run_id
+    assert summary["stages"][0]["timesteps"] >= 1000000
+    (log,) = (tmp_path / "sweep" / ".submitit").glob("*/*_log.err")
+    text = log.read_text()
+    assert "this job is timed-out" in text and "continuing the unfinished run of this config" in text, text[-3000:]
+    client = MlflowClient(f"sqlite:///{tmp_path}/mlflow.db")
+    (child,) = client.search_runs([parent.info.experiment_id], f"tags.mlflow.parentRunId = '{parent.info.run_id}'")
+    assert child.info.status == "FINISHED"
+    for key in child.data.metrics:
+        steps = [m.step for m in client.get_metric_history(child.info.run_id, key)]
+        assert len(steps) == len(set(steps)), f"{key}: a step logged twice"
+    assert max(m.step for m in client.get_metric_history(child.info.run_id, "ecr")) >= 1000000
