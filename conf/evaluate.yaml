@@ -8,10 +8,12 @@ defaults:
   - _self_
 
 policy: null          # policy.npz, a stage checkpoint .zip or a train run dir; null: the shipped one
-trials: null          # null: the scenario's own default (robust: 30, split over A, B, C)
+sim:
+  backend: pybullet   # pybullet (the reference) | vector; the flights' number: scenario.trials
 seed: 0
-backend: pybullet     # pybullet (the reference) | vector
 workers: 2            # PyBullet flights run in this many processes
+trials: null          # the old name of scenario.trials; warns, goes in the next release
+backend: null         # the old name of sim.backend; the same
 progress: true
 mlflow:
   tracking_uri: null

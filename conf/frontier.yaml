@@ -14,8 +14,10 @@ defaults:
   - override scenario: mismatch
 spreads: [0.0, 0.25, 0.5, 0.75, 1.0]  # of the first set: 0 the model, 1 all of it
 control_hz: [30, 120]  # every controller at each; a learned policy only at the rate it was trained at
-trials: 300
-backend: vector        # the frontier is many evaluations; the agreement test ties it to PyBullet
+scenario:
+  trials: 300
+sim:
+  backend: vector      # the frontier is many evaluations; the agreement test ties it to PyBullet
 progress: true
 mlflow:
   enabled: false

@@ -34,12 +34,16 @@ def build(cls: type[T], values: Mapping[str, Any] | None, prefix: str) -> T:
     """Instantiate dataclass ``cls`` from ``values``; nested dataclass fields recurse.
 
     Missing keys take the dataclass default; unknown keys and uncoercible values raise
-    :class:`ConfigError` naming ``prefix.key``. Range checks live in each class's
+    :class:`ConfigError` naming ``prefix.key``; a class's renamed keys are translated by its
+    ``upgrade_old_keys(values, prefix)``. Range checks live in each class's
     ``__post_init__``, which receives ``prefix`` through :func:`check`.
     """
     values = to_plain(values) or {}
     if not isinstance(values, Mapping):
         raise ConfigError(prefix, f"expected a mapping, got {type(values).__name__}")
+    upgrade = getattr(cls, "upgrade_old_keys", None)  # a class whose keys were renamed (quadcurr/renamed.py)
+    if upgrade is not None:
+        values = upgrade(dict(values), prefix)
     hints = typing.get_type_hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
     reject_unknown(values, set(fields), prefix)

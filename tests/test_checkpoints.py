@@ -146,7 +146,7 @@ def test_a_corrupt_policy_header_is_a_policy_load_error(final_zip: Path, tmp_pat
 def test_a_policy_fine_tuned_with_more_memory_starts_as_it_was(final_zip: Path, tmp_path: Path, composer) -> None:
     """init_from a policy without the previous action into a stage that observes it: the new
     inputs start with zero weights, so actor and critic answer as before whatever they hold."""
-    cfg = one_stage_smoke(composer, f"init_from={final_zip}", "task.observation.previous_action=true")
+    cfg = one_stage_smoke(composer, f"init_from={final_zip}", "task.observation.action_history=1")
     plan = load_plan(cfg)
     stage = plan.stages[0]
     env = QuadVecEnv(stage.ppo.n_envs, plan.vehicle, plan.sim, stage.task, stage.domain, 0)
@@ -169,7 +169,7 @@ def test_a_policy_fine_tuned_with_more_memory_starts_as_it_was(final_zip: Path, 
 
 
 def test_a_policy_is_not_fine_tuned_on_less_than_it_observes(final_zip: Path, tmp_path: Path, composer) -> None:
-    train(one_stage_smoke(composer, "task.observation.previous_action=true"), tmp_path / "memory")
+    train(one_stage_smoke(composer, "task.observation.action_history=1"), tmp_path / "memory")
     with_memory = tmp_path / "memory" / "1_omega3" / "final.zip"
     with pytest.raises(ConfigError) as info:
         load_plan(one_stage_smoke(composer, f"init_from={with_memory}"))
@@ -181,8 +181,8 @@ def test_a_policy_is_not_fine_tuned_on_less_than_it_observes(final_zip: Path, tm
 def test_a_longer_action_history_widens_in_after_the_newest_action() -> None:
     """The saved previous action is the newest of the longer history: its columns keep their
     weights, the older actions enter as new (zero-weight) columns; a shorter history is refused."""
-    one = ObservationSettings(kind="heading", previous_action=True, disturbance_tau=0.3)
-    three = ObservationSettings(kind="heading", previous_action=True, action_history=3, disturbance_tau=0.3)
+    one = ObservationSettings(kind="heading", action_history=1, disturbance_tau=0.3)
+    three = ObservationSettings(kind="heading", action_history=3, disturbance_tau=0.3)
     columns = added_columns(one, three)
     assert columns is not None
     np.testing.assert_array_equal(columns, [*range(13), 13, 14, 15, 16, *range(25, 28)])  # state, newest, estimate

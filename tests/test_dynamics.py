@@ -4,6 +4,7 @@ policy's memory the same in training and deployment."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 from dataclasses import asdict
 from pathlib import Path
@@ -169,9 +170,7 @@ def test_noise_reaches_the_observation_only(composer, vehicle: Vehicle) -> None:
 
 
 def test_the_integral_and_the_previous_action_by_hand() -> None:
-    settings = ObservationSettings(
-        kind="heading", clip_position=0.3, integral_gain=10.0, integral_limit=0.05, previous_action=True
-    )
+    settings = ObservationSettings(kind="heading", clip_position=0.3, integral_gain=10.0, integral_limit=0.05, action_history=1)
     memory = PolicyMemory(settings, 1, dt=0.1)
     state = np.zeros((1, 12))
     state[0, :3] = (0.0, 0.2, 1.0)  # 20 cm off in y, facing +y (yaw 90°)
@@ -192,7 +191,7 @@ def test_the_integral_and_the_previous_action_by_hand() -> None:
 
 
 def test_the_action_history_keeps_the_last_actions_newest_first_per_drone() -> None:
-    memory = PolicyMemory(ObservationSettings(kind="relative", previous_action=True, action_history=3), 2, dt=0.1)
+    memory = PolicyMemory(ObservationSettings(kind="relative", action_history=3), 2, dt=0.1)
     states, targets = np.zeros((2, 12)), np.zeros((2, 4))
     assert memory.observe(states, targets).shape == (2, 12 + 12)
     for step in (1.0, 2.0, 3.0, 4.0):  # drone 0 takes 0.1·step on every motor, drone 1 its negative
@@ -207,14 +206,32 @@ def test_the_action_history_keeps_the_last_actions_newest_first_per_drone() -> N
     np.testing.assert_allclose(observed[0], np.repeat([0.4, 0.3, 0.2], 4), atol=1e-7)
 
 
-@pytest.mark.parametrize(
-    "values, message",
-    [({"previous_action": True, "action_history": 0}, "at least 1"), ({"action_history": 2}, "need previous_action")],
-)
-def test_a_bad_action_history_is_refused_by_key(values: dict, message: str) -> None:
-    with pytest.raises(ConfigError, match=message) as info:
-        build(ObservationSettings, {"kind": "relative", **values}, "task.observation")
+def test_a_bad_action_history_is_refused_by_key() -> None:
+    with pytest.raises(ConfigError, match="0 or more") as info:
+        build(ObservationSettings, {"kind": "relative", "action_history": -1}, "task.observation")
     assert info.value.key == "task.observation.action_history"
+
+
+@pytest.mark.parametrize(
+    "old, new",
+    [
+        ({"previous_action": True}, 1),
+        ({"previous_action": True, "action_history": 4}, 4),
+        ({"previous_action": False, "action_history": 1}, 0),  # the old default pair
+        ({"previous_action": None, "action_history": 3}, 3),  # the key kept unset in conf/task/paper.yaml
+    ],
+)
+def test_the_old_previous_action_key_warns_and_means_its_action_history(old: dict, new: int) -> None:
+    expect = pytest.warns(FutureWarning, match="previous_action is now task.observation.action_history")
+    with expect if old["previous_action"] is not None else contextlib.nullcontext():
+        settings = build(ObservationSettings, {"kind": "relative", **old}, "task.observation")
+    assert settings == build(ObservationSettings, {"kind": "relative", "action_history": new}, "task.observation")
+
+
+def test_the_old_previous_action_key_and_a_history_that_disagree_are_refused() -> None:
+    with pytest.raises(ConfigError, match="give action_history alone") as info, pytest.warns(FutureWarning):
+        build(ObservationSettings, {"kind": "relative", "previous_action": False, "action_history": 4}, "task.observation")
+    assert info.value.key == "task.observation.previous_action"
 
 
 def test_the_attitude_filter_by_hand() -> None:
@@ -295,7 +312,7 @@ def test_the_deployed_policy_remembers_exactly_as_in_training(vehicle: Vehicle) 
         kind="heading",
         clip_position=0.3,
         integral_gain=10.0,
-        previous_action=True,
+        action_history=1,
         disturbance_tau=0.3,
         attitude_filter_tau=0.1,
     )
@@ -332,11 +349,11 @@ def test_mismatch_draws_are_per_flight_and_reproducible(composer) -> None:
 
 
 def evaluate_cli(tmp_path: Path, *overrides: str):
-    return evaluate(tmp_path, "backend=vector", *overrides)
+    return evaluate(tmp_path, "sim.backend=vector", *overrides)
 
 
 def test_scenario_mismatch_reports_success_per_perturbation_bin(tmp_path: Path) -> None:
-    result = evaluate_cli(tmp_path, "scenario=mismatch", "controller=pid", "trials=12", "seed=4")
+    result = evaluate_cli(tmp_path, "scenario=mismatch", "controller=pid", "scenario.trials=12", "seed=4")
     assert result.returncode == 0, result.stderr
     metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
     rows = pd.read_csv(tmp_path / "out" / "trials.csv")
@@ -350,7 +367,7 @@ def test_scenario_mismatch_reports_success_per_perturbation_bin(tmp_path: Path) 
 
 
 def test_a_fixed_perturbation_applies_to_every_trial(tmp_path: Path) -> None:
-    result = evaluate_cli(tmp_path, "controller=pid", "trials=6", "dynamics.thrust_scale=0.9", "dynamics.latency_s=0.02")
+    result = evaluate_cli(tmp_path, "controller=pid", "scenario.trials=6", "dynamics.thrust_scale=0.9", "dynamics.latency_s=0.02")
     assert result.returncode == 0, result.stderr
     rows = pd.read_csv(tmp_path / "out" / "trials.csv")
     np.testing.assert_allclose(rows["thrust_scale_mean"], 0.9)

@@ -41,7 +41,7 @@ PID_VEHICLE = "vehicle=cf2x"
 
 
 def test_pid_robust_evaluation_writes_consistent_files(tmp_path: Path) -> None:
-    result = evaluate(tmp_path, "controller=pid", PID_VEHICLE, "scenario=robust", "trials=30")
+    result = evaluate(tmp_path, "controller=pid", PID_VEHICLE, "scenario=robust", "scenario.trials=30")
     assert result.returncode == 0, result.stderr
     out = tmp_path / "out"
     metrics = json.loads((out / "metrics.json").read_text())
@@ -73,7 +73,7 @@ def test_pid_robust_evaluation_writes_consistent_files(tmp_path: Path) -> None:
 
 
 def test_inspection_with_pid_reports_every_waypoint(tmp_path: Path) -> None:
-    result = evaluate(tmp_path, "controller=pid", PID_VEHICLE, "scenario=inspection", "backend=vector")
+    result = evaluate(tmp_path, "controller=pid", PID_VEHICLE, "scenario=inspection", "sim.backend=vector")
     assert result.returncode == 0, result.stderr
     metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
     waypoints = metrics["waypoints"]
@@ -88,8 +88,8 @@ def test_inspection_with_pid_reports_every_waypoint(tmp_path: Path) -> None:
     [
         (["scenario=nope"], "scenario"),
         (["policy=/no/such/run"], "no policy at"),
-        (["controller=pid", "trials=0"], "trials"),
-        (["controller=pid", "backend=gpu"], "backend"),
+        (["controller=pid", "scenario.trials=0"], "trials"),
+        (["controller=pid", "sim.backend=gpu"], "backend"),
         (["controller=pid", "controller.tilt_p=fast"], "controller.tilt_p"),
         (["controller=pid_robust", "controller.torque_disturbance_tau=-0.1"], "controller.torque_disturbance_tau"),
         (["controller=pid_robust", "controller.torque_model_tau=-0.1"], "controller.torque_model_tau"),
@@ -160,7 +160,7 @@ def test_shipped_policy_reproduces_its_own_metrics(tmp_path: Path) -> None:
     from quadcurr.controllers.loading import SHIPPED_POLICY
 
     shipped = json.loads((SHIPPED_POLICY.parent / "metrics.json").read_text())
-    result = evaluate(tmp_path, "trials=30", "seed=0")  # no policy=: the shipped one
+    result = evaluate(tmp_path, "scenario.trials=30", "seed=0")  # no policy=: the shipped one
     assert result.returncode == 0, result.stderr
     fresh = json.loads((tmp_path / "out" / "metrics.json").read_text())
     assert fresh["policy"] == "shipped" and fresh["backend"] == "pybullet"
@@ -171,7 +171,7 @@ def test_shipped_policy_reproduces_its_own_metrics(tmp_path: Path) -> None:
 
 
 def test_shipped_policy_flies_the_inspection_mission_at_any_yaw(tmp_path: Path) -> None:
-    result = evaluate(tmp_path, "scenario=inspection", "backend=vector")
+    result = evaluate(tmp_path, "scenario=inspection", "sim.backend=vector")
     assert result.returncode == 0, result.stderr
     rows = pd.read_csv(tmp_path / "out" / "trials.csv")
     assert len(rows) == 10 and rows["success"].all(), rows[["group", "settling_time_s", "pos_error_m", "yaw_error_deg"]]
@@ -195,3 +195,23 @@ def test_observers_are_not_put_around_a_policy_that_has_its_own(tmp_path: Path, 
     LearnedPolicy(shipped.weights, shipped.biases, header).save(tmp_path / "policy.npz")
     result = evaluate(tmp_path, "controller=ppo_observed", f"policy={tmp_path / 'policy.npz'}")
     assert result.returncode != 0 and "use controller=ppo" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_the_old_trials_and_backend_keys_warn_and_do_what_the_new_ones_do(tmp_path: Path) -> None:
+    old = evaluate(tmp_path / "old", "controller=pid", PID_VEHICLE, "trials=3", "backend=vector")
+    assert old.returncode == 0, old.stderr
+    assert "FutureWarning: trials= is now scenario.trials=" in old.stderr
+    assert "FutureWarning: backend= is now sim.backend=" in old.stderr
+    new = evaluate(tmp_path / "new", "controller=pid", PID_VEHICLE, "scenario.trials=3", "sim.backend=vector")
+    assert new.returncode == 0 and "FutureWarning" not in new.stderr, new.stderr
+    metrics = [json.loads((tmp_path / run / "out" / "metrics.json").read_text()) for run in ("old", "new")]
+    assert metrics[0]["backend"] == metrics[1]["backend"] == "vector"
+    assert metrics[0]["overall"] == metrics[1]["overall"] and metrics[0]["overall"]["trials"] == 3
+
+
+@pytest.mark.parametrize(("old", "new"), [("trials=3", "scenario.trials=4"), ("backend=vector", "sim.backend=pybullet")])
+def test_an_old_key_and_its_new_one_that_disagree_are_one_clear_error(tmp_path: Path, old: str, new: str) -> None:
+    result = evaluate(tmp_path, "controller=pid", PID_VEHICLE, old, new)
+    assert result.returncode == 2, result.stderr
+    assert f"invalid config '{old.split('=')[0]}'" in result.stderr and "disagree" in result.stderr
+    assert "Traceback" not in result.stderr

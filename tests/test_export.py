@@ -218,7 +218,7 @@ def test_cli_exports_the_shipped_policy_and_evaluate_flies_it_trial_by_trial(tmp
     results = {}
     for name, overrides in {"ppo": [], "exported": ["controller=exported", "policy=exported"]}.items():  # robust, PyBullet
         run = cli(
-            tmp_path, "evaluate", "progress=false", "mlflow.enabled=false", "trials=12", f"hydra.run.dir={name}", *overrides
+            tmp_path, "evaluate", "progress=false", "mlflow.enabled=false", "scenario.trials=12", f"hydra.run.dir={name}", *overrides
         )
         assert run.returncode == 0, run.stderr
         results[name] = pd.read_csv(tmp_path / name / "trials.csv")
@@ -242,7 +242,7 @@ def test_cli_exports_a_policy_with_a_motor_correction_and_it_flies_as_ppo_observ
     manifest = json.loads((tmp_path / "exported" / "export.json").read_text())
     assert manifest["contract"]["observers"]["horizontal_stiffness"] == 8
     assert manifest["contract"]["rpm_min"] == 0 and "observers" in manifest["contract"]["memory"]
-    common = ["progress=false", "mlflow.enabled=false", "trials=60", "backend=vector", "dynamics=weak_motors"]
+    common = ["progress=false", "mlflow.enabled=false", "scenario.trials=60", "sim.backend=vector", "dynamics=weak_motors"]
     results = {}
     for name, overrides in {
         "observed": ["controller=ppo_observed", "controller.horizontal_stiffness=8"],

@@ -19,6 +19,7 @@ LAYERS: list[tuple[str, list[str]]] = [
             "quadcurr.errors",
             "quadcurr.atomicfiles",
             "quadcurr.configtools",
+            "quadcurr.renamed",
             "quadcurr.provenance",
             "quadcurr.runfiles",
             "quadcurr.study",

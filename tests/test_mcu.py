@@ -58,7 +58,6 @@ def crazyflie_shaped_policy(seed: int = 0) -> LearnedPolicy:
         integral_gain=2.0,
         integral_zone=0.1,
         integral_limit=0.3,
-        previous_action=True,
         action_history=4,
     )
     header = dataclasses.replace(

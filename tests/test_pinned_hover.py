@@ -104,7 +104,7 @@ def test_pinned_and_unpinned_checkpoints_do_not_mix(pinned_run: Path, composer, 
 def test_a_pinned_policy_given_memory_still_hovers_at_rest(pinned_run: Path, composer) -> None:
     """Fine-tuning widens the observation (here by the previous action, zero at rest): the pin
     moves to the wider observation at rest, and the policy acts as before."""
-    plan = load_plan(one_stage_smoke(composer, "ppo.pin_hover=true", "task.observation.previous_action=true"))
+    plan = load_plan(one_stage_smoke(composer, "ppo.pin_hover=true", "task.observation.action_history=1"))
     stage = plan.stages[0]
     env = QuadVecEnv(stage.ppo.n_envs, plan.vehicle, plan.sim, stage.task, stage.domain, 0)
     at_rest = env.task.at_rest_observation()

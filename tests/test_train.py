@@ -160,7 +160,7 @@ def test_next_stage_starts_from_previous_final_policy(composer, tmp_path: Path, 
 def test_a_later_stage_may_observe_more_memory(composer, tmp_path: Path) -> None:
     """Ω3 adds the previous action to what Ω1 saw: Ω1's policy is widened into it."""
     run_dir = tmp_path / "run"
-    train(omega1_omega3_cfg(composer, tmp_path, "+curriculum.stages.omega3.task.observation.previous_action=true"), run_dir)
+    train(omega1_omega3_cfg(composer, tmp_path, "+curriculum.stages.omega3.task.observation.action_history=1"), run_dir)
     widths = {}
     for stage in ("1_omega1", "2_omega3"):
         weights = PPO.load(run_dir / stage / "final.zip", device="cpu").policy.state_dict()
@@ -188,7 +188,7 @@ def test_a_later_stage_may_observe_more_memory(composer, tmp_path: Path) -> None
         ("evaluation.scenario.seconds=0.5", "evaluation.scenario.seconds"),
         ("sim.backend=pybullet", "sim.backend"),
         ("+curriculum.stages.omega3.task.observation.kind=paper", "curriculum.stages.omega3.task.observation"),
-        ("+curriculum.stages.omega1.task.observation.previous_action=true", "curriculum.stages.omega2.task.observation"),
+        ("+curriculum.stages.omega1.task.observation.action_history=1", "curriculum.stages.omega2.task.observation"),
         ("curriculum.stages.omega1.stop.attempts=0", "curriculum.stages.omega1.stop.attempts"),
         ("task.observation.position_scale=0", "task.observation.position_scale"),
         ("objective.metric=speed", "objective.metric"),

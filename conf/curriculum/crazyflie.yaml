@@ -29,7 +29,6 @@ task:
     integral_gain: 2.0      # 1/(m·s): the integral removes what the observers leave (a horizontal force)
     integral_zone: 0.1      # m: it integrates only near the target (no wind-up on the way in)
     integral_limit: 0.3     # m·s
-    previous_action: true
     action_history: 4       # what is still on its way through 0.1–0.3 s motors
 stages:
   warmup:

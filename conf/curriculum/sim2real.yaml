@@ -35,7 +35,6 @@ stages:
       action:
         observers: {lift_tau: 0.3, torque_tau: 0.3, motor_tau: 0.1}
       observation:
-        previous_action: true
         action_history: 4           # with one action slow motors came 1.5 M samples later
         attitude_filter_tau: 0.3333333  # gain 0.1 a step: the estimate's attitude noise averaged
         attitude_filter_rates: true # predicted with the rates (no lag): the noise corner held while slow motors are learnt

@@ -15,8 +15,8 @@ observation:
   integral_gain: 0.0      # 1/(m·s): > 0 appends gain · ∫(clipped error) dt, the policy's integral action
   integral_limit: 0.1     # m·s per axis, the integral's anti-windup bound
   integral_zone: null     # m: integrate only this close to the target; null: always
-  previous_action: false  # append the action of the step before (for motor lag and latency)
-  action_history: 1       # with previous_action: how many of the last actions, the newest first
+  action_history: 0       # append the last k actions, the newest first (for motor lag and latency)
+  previous_action: null   # the old name (true: action_history 1); warns, goes in the next release
   disturbance_tau: null   # s: > 0 appends a disturbance observer's estimate (offsets, forces); null = off
   attitude_filter_tau: null  # s: > 0 filters the observed roll, pitch, yaw (estimate noise); null = as measured
   attitude_filter_rates: false  # the filter predicts with the observed angular velocity (complementary); else a low-pass

@@ -1,4 +1,4 @@
-"""``quadcurr frontier [controllers=...] [spreads=[...]] [control_hz=[30,120]] [trials=N]``."""
+"""``quadcurr frontier [controllers=...] [spreads=[...]] [control_hz=[30,120]] [scenario.trials=N]``."""
 
 from __future__ import annotations
 

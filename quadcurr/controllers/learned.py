@@ -10,6 +10,7 @@ object, so what is evaluated is what users deploy.
 from __future__ import annotations
 
 import json
+import warnings
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
@@ -175,12 +176,20 @@ class LearnedPolicy:
         return cls(weights, biases, header_from(header, str(path)))
 
 
+def saved_observation(values: Any, source: str) -> ObservationSettings:
+    """The observation settings of a saved policy header; one saved before a key was renamed
+    loads as it is, without the warning a config's old key gets."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FutureWarning)
+        return build(ObservationSettings, values, source)
+
+
 def header_from(values: dict[str, Any], source: str) -> PolicyHeader:
     """A :class:`PolicyHeader` from its JSON form; anything missing or malformed is a
     :class:`PolicyLoadError` naming ``source``."""
     try:
         values = dict(values)
-        values["observation"] = build(ObservationSettings, values["observation"], f"{source}:observation")
+        values["observation"] = saved_observation(values["observation"], f"{source}:observation")
         values["action"] = build(ActionSettings, values["action"], f"{source}:action")
         values["default_target"] = tuple(float(v) for v in values["default_target"])
         if values.get("vehicle") is not None:

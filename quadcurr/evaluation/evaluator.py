@@ -35,6 +35,7 @@ from quadcurr.evaluation.rollout import Flights, draw_mismatch
 from quadcurr.evaluation.scenarios import Scenario, load_scenario, mismatch_dynamics
 from quadcurr.evaluation.scoring import score_segments, summarize, summarize_groups
 from quadcurr.export.compiled import exported_vehicle, load_exported
+from quadcurr.renamed import alias_value
 from quadcurr.runfiles import SUMMARY_FILE
 from quadcurr.sim.base import SimSettings
 from quadcurr.task.dynamics import DynamicsRanges, load_dynamics
@@ -94,14 +95,14 @@ def load_request(cfg: DictConfig, check_rate: bool = True) -> EvaluationRequest:
     """Validate everything — scenario, controller, policy file, the policy's control rate
     (unless ``check_rate`` is off: the caller skips what does not fit) — before anything is flown."""
     reject_unknown(cfg, EVALUATE_KEYS, "")
-    backend = cfg.get("backend")
-    if backend not in ("pybullet", "vector"):
-        raise ConfigError("backend", f"must be pybullet or vector, got {backend!r}")
-    sim = build(SimSettings, {**(to_plain(cfg.get("sim")) or {}), "backend": backend}, "sim")
-    trials = cfg.get("trials")
+    sim_values = to_plain(cfg.get("sim")) or {}
+    sim_values["backend"] = alias_value(cfg, "backend", "sim.backend", sim_values.get("backend"))
+    sim = build(SimSettings, sim_values, "sim")
+    scenario_values = to_plain(cfg.get("scenario")) or {}
+    trials = alias_value(cfg, "trials", "scenario.trials", scenario_values.get("trials"))
     if trials is not None:
-        check_positive(trials, "trials")  # trials=N on the command line wins
-    scenario = load_scenario(cfg.get("scenario"), "scenario", trials)
+        check_positive(trials, "scenario.trials")
+    scenario = load_scenario(scenario_values, "scenario", trials)
     controller_cfg = to_plain(cfg.get("controller")) or {}
     kind = controller_cfg.pop("name", None)
     policy = cfg.get("policy")

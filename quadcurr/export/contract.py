@@ -184,7 +184,7 @@ def contract_for(policy: LearnedPolicy, vehicle: Vehicle, control_hz: int) -> Ex
         thrust_curve=(vehicle.thrust.quadratic, vehicle.thrust.linear, vehicle.thrust.constant),
         rising_from=vehicle.thrust.rising_from,
         memory=memory,
-        action_history=observation.action_history,
+        action_history=max(1, observation.action_history),  # the C memory struct keeps at least one (unused without)
         gravity=header.gravity,
         weight_count=sum(w.size + b.size for w, b in zip(policy.weights, policy.biases)),
         multiply_adds=sum(w.size for w in policy.weights),

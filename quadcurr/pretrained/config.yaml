@@ -59,8 +59,8 @@ task:
     integral_gain: 0.0
     integral_limit: 0.1
     integral_zone: null
-    previous_action: false
-    action_history: 1
+    action_history: 0
+    previous_action: null
     disturbance_tau: null
     attitude_filter_tau: null
     attitude_filter_rates: false

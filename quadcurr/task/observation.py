@@ -21,10 +21,10 @@ same code in training and in the deployed controller, reset at every episode:
   observed in the heading frame for ``heading``), observed as gain · I: the policy's
   integral action, for thrust, weight and force offsets and for a yaw torque imbalance. With
   ``integral_zone`` it integrates only while the position error is below it (else holds);
-- ``previous_action`` appends the action of the step before (zeros after a reset), what a
-  policy needs to act through motor lag and latency; ``action_history`` > 1 appends that many
-  of the last actions, the newest first: what is still on its way through a lag of several
-  control steps (slow motors, latency);
+- ``action_history`` = k > 0 appends the last k actions, the newest first (zeros after a
+  reset): with k = 1 the action of the step before, what a policy needs to act through motor
+  lag and latency; more, what is still on its way through a lag of several control steps
+  (slow motors, latency);
 - ``disturbance_tau`` > 0 appends a disturbance observer's estimate: the measured acceleration
   (velocity change over the step) minus what the last action should have given on the model
   (its thrust along the body z axis, less gravity), low-passed with this time constant, in
@@ -46,11 +46,13 @@ the measurement's noise is averaged.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
 from quadcurr.configtools import check, check_positive_or_null
+from quadcurr.errors import ConfigError
+from quadcurr.renamed import warn_renamed
 from quadcurr.sim.base import EULER, OMEGA, POS, VEL
 from quadcurr.sim.rotations import euler_rates, euler_to_matrix, wrap_angle, yaw_rotation
 from quadcurr.task.actions import ActionSettings, actions_to_rpm
@@ -67,8 +69,7 @@ class ObservationSettings:
     integral_gain: float = 0.0  # 1/(m·s); 0: no integral in the observation
     integral_limit: float = 0.1  # m·s per axis (anti-windup)
     integral_zone: float | None = None  # m: integrate only this close to the target (None: always)
-    previous_action: bool = False
-    action_history: int = 1  # how many of the last actions previous_action observes, the newest first
+    action_history: int = 0  # how many of the last actions it observes, the newest first (0: none)
     disturbance_tau: float | None = None  # s; None: no disturbance estimate in the observation
     attitude_filter_tau: float | None = None  # s; None: the attitude as measured
     attitude_filter_rates: bool = False  # the filter predicts with the observed angular velocity
@@ -85,18 +86,38 @@ class ObservationSettings:
             "attitude_filter_rates",
             "predicts for the attitude filter: set attitude_filter_tau too",
         )
-        check(self.action_history >= 1, "action_history", f"must be at least 1, got {self.action_history}")
-        check(
-            self.action_history == 1 or self.previous_action,
-            "action_history",
-            f"{self.action_history} actions need previous_action: true",
-        )
+        check(self.action_history >= 0, "action_history", f"must be 0 or more, got {self.action_history}")
         check(
             self.kind != "paper" or not self.has_memory,
             "kind",
             "the paper's raw state has no target to integrate or memory (or filter); use relative or heading",
         )
         check_positive_or_null(self.clip_position, "clip_position")
+
+    @classmethod
+    def upgrade_old_keys(cls, values: dict[str, Any], prefix: str) -> dict[str, Any]:
+        """``previous_action: true`` with ``action_history: k`` (default 1) was k past actions,
+        ``previous_action: false`` none: both are ``action_history`` alone now."""
+        if "previous_action" not in values:
+            return values
+        observed = values.pop("previous_action")
+        if observed is None:  # the key left in a config for the alias, unset
+            return values
+        if not isinstance(observed, bool):
+            raise ConfigError(f"{prefix}.previous_action", f"expected true or false, got {observed!r}")
+        warn_renamed(f"{prefix}.previous_action", f"{prefix}.action_history (0: none, 1: the last action, k: the last k)")
+        history = values.get("action_history")
+        if not observed and history not in (None, 0, 1):  # 1 was the default, unused without previous_action
+            raise ConfigError(
+                f"{prefix}.previous_action", f"false disagrees with action_history: {history}; give action_history alone"
+            )
+        values["action_history"] = (history or 1) if observed else 0
+        return values
+
+    @property
+    def previous_action(self) -> bool:
+        """Whether it observes past actions (the memory part's name in exports)."""
+        return self.action_history > 0
 
     @property
     def blocks(self) -> tuple[tuple[str, int], ...]:
@@ -150,7 +171,8 @@ class PolicyMemory:
             raise ValueError("a disturbance observer needs the lift model")
         self.settings, self.dt, self.lift = settings, dt, lift
         self.integral = np.zeros((n, 4))  # x, y, z (world), yaw
-        self.actions = np.zeros((n, 4 * settings.action_history))  # the last actions, the newest first
+        # the last actions, the newest first; the last one kept even unobserved (the reward's action change)
+        self.actions = np.zeros((n, 4 * max(1, settings.action_history)))
         self.disturbance = np.zeros((n, 3))  # m/s², world frame
         self.previous_velocity = np.zeros((n, 3))
         self.expected_acceleration = np.full((n, 3), np.nan)  # NaN: no step taken since the reset

@@ -202,6 +202,8 @@ class StageRun:
         remaining = stage.stop.max_timesteps - self._attempt_timesteps
         with self._interrupt:
             self.model.learn(total_timesteps=remaining, callback=self._monitor, reset_num_timesteps=False)
+        if self._interrupt.requested:  # after the last rollout boundary: the last checkpoint stands
+            raise KeyboardInterrupt
         record.timesteps = self.model.num_timesteps - record.start_timesteps
         last_success = None
         spec = stage.stop.spec

@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from quadcurr.configtools import build
+from quadcurr.controllers.learned import saved_observation
 from quadcurr.errors import PolicyLoadError
 from quadcurr.task.observation import ObservationSettings
 
@@ -41,7 +41,7 @@ def observed_columns(path: Path, policy_header: dict[str, Any], observation: Obs
     """:func:`added_columns` for the checkpoint at ``path`` (its ``policy_header``); a
     :class:`PolicyLoadError` when it cannot be widened to ``observation``."""
     try:
-        saved = build(ObservationSettings, policy_header.get("observation"), f"{path}:observation")
+        saved = saved_observation(policy_header.get("observation"), f"{path}:observation")
         return added_columns(saved, observation)
     except ValueError as exc:  # ConfigError is one
         raise PolicyLoadError(f"{path} cannot be fine-tuned on this observation: {exc}") from None

@@ -1,0 +1,37 @@
+"""Old names of config keys, kept one release: each warns (a ``FutureWarning``) and does what
+its new name does; ``docs/changelog.md`` lists them. A value given under both names, and
+different, is an error naming the old key."""
+
+from __future__ import annotations
+
+import sys
+import warnings
+from collections.abc import Mapping
+from typing import Any
+
+from quadcurr.errors import ConfigError
+
+
+def warn_renamed(old: str, new: str) -> None:
+    warnings.warn(f"{old} is now {new}; the old name goes in the next release", FutureWarning, stacklevel=3)
+
+
+def command_line_keys() -> set[str]:
+    """The keys given on the command line (Hydra's task overrides): what tells a value given
+    from a config's default."""
+    hydra_config = sys.modules.get("hydra.core.hydra_config")
+    if hydra_config is None or not hydra_config.HydraConfig.initialized():
+        return set()
+    return {o.split("=", 1)[0].lstrip("+~") for o in hydra_config.HydraConfig.get().overrides.task}
+
+
+def alias_value(cfg: Mapping[str, Any], old: str, new: str, value: Any) -> Any:
+    """``value``, the setting of key ``new``, unless the old top-level key ``old`` is set: then
+    its value, with a warning (an error where ``new`` was given too, otherwise)."""
+    old_value = cfg.get(old)
+    if old_value is None:
+        return value
+    warn_renamed(f"{old}=", f"{new}=")
+    if new in command_line_keys() and old_value != value:
+        raise ConfigError(old, f"{old}={old_value} and {new}={value} disagree: give {new}= alone")
+    return old_value
