@@ -218,7 +218,13 @@ def test_cli_exports_the_shipped_policy_and_evaluate_flies_it_trial_by_trial(tmp
     results = {}
     for name, overrides in {"ppo": [], "exported": ["controller=exported", "policy=exported"]}.items():  # robust, PyBullet
         run = cli(
-            tmp_path, "evaluate", "progress=false", "mlflow.enabled=false", "scenario.trials=12", f"hydra.run.dir={name}", *overrides
+            tmp_path,
+            "evaluate",
+            "progress=false",
+            "mlflow.enabled=false",
+            "scenario.trials=12",
+            f"hydra.run.dir={name}",
+            *overrides,
         )
         assert run.returncode == 0, run.stderr
         results[name] = pd.read_csv(tmp_path / name / "trials.csv")

@@ -133,7 +133,13 @@ def test_the_frontier_flies_every_point_and_skips_a_policy_off_its_rate(composer
 
     policy = synthetic_policy(load_policy().header.observation.kind, memory=False)  # trained, says its header, at 30 Hz
     policy.save(tmp_path / "policy.npz")
-    overrides = ["scenario.trials=6", "spreads=[0.0,1.0]", "control_hz=[30,60]", "progress=false", f"policy={tmp_path / 'policy.npz'}"]
+    overrides = [
+        "scenario.trials=6",
+        "spreads=[0.0,1.0]",
+        "control_hz=[30,60]",
+        "progress=false",
+        f"policy={tmp_path / 'policy.npz'}",
+    ]
     cfg = composer("frontier", overrides)
     points = frontier_points(cfg)
     assert {(p.set_name, p.spread) for p in points} == {("realistic", 0.0), ("realistic", 1.0), ("stress", 1.0)}
