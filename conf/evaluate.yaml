@@ -8,6 +8,8 @@ defaults:
   - _self_
 
 policy: null          # policy.npz, a stage checkpoint .zip or a train run dir; null: the shipped one
+observers: null       # {} or settings (lift_tau, torque_tau, motor_tau, ...): a motor correction after a learned
+                      # policy trained without one (quadcurr/task/observers.py); export takes the same key
 sim:
   backend: pybullet   # pybullet (the reference) | vector; the flights' number: scenario.trials
 seed: 0

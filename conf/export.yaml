@@ -7,7 +7,7 @@ defaults:
   - override hydra/hydra_logging: disabled
 
 policy: null                # policy.npz, a stage checkpoint .zip or a train run dir; null: the shipped one
-observers: null             # {} or settings as controller=ppo_observed's: export the policy with that motor
+observers: null             # {} or settings, as evaluate's observers=: export the policy with that motor
                             # correction after it (for a policy trained without task.action.observers)
 format: c                   # c (quadcurr_policy.h/.c for the firmware) | onnx
 out: runs/export/${now:%Y-%m-%d_%H-%M-%S-%f}_${format}

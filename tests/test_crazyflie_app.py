@@ -162,7 +162,7 @@ def test_the_app_flies_like_the_policy(app, vehicle) -> None:
     assert np.linalg.norm(final[:3] - target[0, :3]) < 0.025 and abs(wrap_angle(final[5] - target[0, 3])) < np.radians(2)
 
 
-def test_the_app_with_a_motor_correction_flies_like_ppo_observed_on_weak_motors(vehicle, tmp_path: Path, composer) -> None:
+def test_the_app_with_a_motor_correction_flies_like_the_observed_policy_on_weak_motors(vehicle, tmp_path: Path, composer) -> None:
     """An export with the observers' correction (``quadcurr export observers=...``) holds
     10 % less thrust on the vehicle as the policy it came from does."""
     settings = SimSettings(backend="vector")

@@ -93,8 +93,10 @@ def test_inspection_with_pid_reports_every_waypoint(tmp_path: Path) -> None:
         (["controller=pid", "controller.tilt_p=fast"], "controller.tilt_p"),
         (["controller=pid_robust", "controller.torque_disturbance_tau=-0.1"], "controller.torque_disturbance_tau"),
         (["controller=pid_robust", "controller.torque_model_tau=-0.1"], "controller.torque_model_tau"),
-        (["controller=ppo_observed", "controller.motor_tau=-0.1"], "controller.motor_tau"),
-        (["controller=ppo_observed", "controller.lift_tau=0"], "controller.lift_tau"),
+        (["observers={motor_tau: -0.1}"], "observers.motor_tau"),
+        (["observers={lift_tau: 0}"], "observers.lift_tau"),
+        (["controller=pid", "observers={}"], "observers"),
+        (["controller=ppo_observed", "observers={}"], "observers"),
         (["controller=pid", "policy=x"], "policy"),
         (["controller=pid", "+foo=1"], "invalid config 'foo': unknown key"),
     ],
@@ -193,8 +195,24 @@ def test_observers_are_not_put_around_a_policy_that_has_its_own(tmp_path: Path, 
     action = dataclasses.replace(shipped.header.action, observers=ObserverSettings())
     header = dataclasses.replace(shipped.header, action=action, vehicle=vehicle, control_dt=1 / 30)
     LearnedPolicy(shipped.weights, shipped.biases, header).save(tmp_path / "policy.npz")
-    result = evaluate(tmp_path, "controller=ppo_observed", f"policy={tmp_path / 'policy.npz'}")
-    assert result.returncode != 0 and "use controller=ppo" in result.stderr and "Traceback" not in result.stderr
+    result = evaluate(tmp_path, "observers={}", f"policy={tmp_path / 'policy.npz'}")
+    assert result.returncode != 0 and "drop observers=" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_the_old_ppo_observed_controller_warns_and_flies_as_ppo_with_observers(tmp_path: Path) -> None:
+    common = ["scenario.trials=6", "sim.backend=vector", "dynamics=weak_motors", "vehicle=cf2x"]
+    old = evaluate(tmp_path / "old", *common, "controller=ppo_observed", "controller.torque_tau=0.5")
+    assert old.returncode == 0, old.stderr
+    assert "FutureWarning: controller=ppo_observed is now controller=ppo observers=" in old.stderr
+    new = evaluate(tmp_path / "new", *common, "observers={torque_tau: 0.5}")
+    assert new.returncode == 0 and "FutureWarning" not in new.stderr, new.stderr
+    rows = [pd.read_csv(tmp_path / run / "out" / "trials.csv") for run in ("old", "new")]
+    pd.testing.assert_frame_equal(
+        rows[0].drop(columns="controller", errors="ignore"), rows[1].drop(columns="controller", errors="ignore")
+    )
+    plain = evaluate(tmp_path / "plain", *common)  # without the correction the weak motors fly otherwise
+    assert plain.returncode == 0, plain.stderr
+    assert not pd.read_csv(tmp_path / "plain" / "out" / "trials.csv").equals(rows[1])
 
 
 def test_the_old_trials_and_backend_keys_warn_and_do_what_the_new_ones_do(tmp_path: Path) -> None:

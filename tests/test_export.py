@@ -238,8 +238,8 @@ def test_exported_controller_needs_an_export_directory(tmp_path: Path) -> None:
         load_exported(tmp_path)
 
 
-def test_cli_exports_a_policy_with_a_motor_correction_and_it_flies_as_ppo_observed(tmp_path: Path) -> None:
-    """``observers=`` exports what ``controller=ppo_observed`` flies: with 10 % less thrust
+def test_cli_exports_a_policy_with_a_motor_correction_and_it_flies_as_evaluate_observers(tmp_path: Path) -> None:
+    """``observers=`` exports what ``evaluate observers=`` flies: with 10 % less thrust
     (where the shipped policy alone meets the spec in no trial) the compiled C gives the same
     trials, and the manifest states the correction. 60 trials: 12 could not tell a policy at
     90 % from one at 83 % (the shipped policy: 91–93 % over 60, 100 and 300 trials)."""
@@ -251,7 +251,7 @@ def test_cli_exports_a_policy_with_a_motor_correction_and_it_flies_as_ppo_observ
     common = ["progress=false", "mlflow.enabled=false", "scenario.trials=60", "sim.backend=vector", "dynamics=weak_motors"]
     results = {}
     for name, overrides in {
-        "observed": ["controller=ppo_observed", "controller.horizontal_stiffness=8"],
+        "observed": ["observers={horizontal_stiffness: 8}"],
         "exported": ["controller=exported", "policy=exported"],
     }.items():
         run = cli(tmp_path, "evaluate", *common, f"hydra.run.dir={name}", *overrides)

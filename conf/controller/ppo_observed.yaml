@@ -1,7 +1,6 @@
-# A learned policy (policy=, default the shipped one) with disturbance observers around it:
-# its RPMs are corrected by the collective thrust and body torques that cancel what the
-# observers measure the model missed (quadcurr/task/observers.py). `quadcurr export observers={...}`
-# exports the same controller.
+# The old name of `controller=ppo observers={...}` (a learned policy whose RPMs a motor
+# correction after it adjusts; `observers={}` takes the defaults, the values below): warns, goes
+# in the next release.
 name: ppo_observed
 lift_tau: 0.3        # s, thrust/weight observer (null: off)
 lift_limit: 4.0      # m/s²

@@ -41,7 +41,7 @@ def _export(cfg: DictConfig) -> dict:
             f"the policy was trained on vehicle {policy.vehicle.name}; its RPMs mean that vehicle's thrust curve "
             f"(drop vehicle= to export for it)",
         )
-    if observers is not None:  # what controller=ppo_observed flies
+    if observers is not None:  # what evaluate observers= flies
         try:
             policy = policy.with_correction(observers, vehicle, 1.0 / sim.control_hz)
         except PolicyLoadError as exc:

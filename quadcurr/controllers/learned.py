@@ -81,7 +81,7 @@ class LearnedPolicy:
         self._memory = PolicyMemory(header.observation, 0, header.control_dt or 0.0, self._lift)
 
     def with_correction(self, settings: ObserverSettings, vehicle: Vehicle, control_dt: float) -> LearnedPolicy:
-        """This policy with a motor correction after it (``controller=ppo_observed``, ``quadcurr
+        """This policy with a motor correction after it (``evaluate observers=``, ``quadcurr
         export observers=...``): the same weights, the correction in the header, as a policy
         trained with ``task.action.observers`` carries it."""
         header = self.header

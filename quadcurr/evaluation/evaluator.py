@@ -35,7 +35,7 @@ from quadcurr.evaluation.rollout import Flights, draw_mismatch
 from quadcurr.evaluation.scenarios import Scenario, load_scenario, mismatch_dynamics
 from quadcurr.evaluation.scoring import score_segments, summarize, summarize_groups
 from quadcurr.export.compiled import exported_vehicle, load_exported
-from quadcurr.renamed import alias_value
+from quadcurr.renamed import alias_value, warn_renamed
 from quadcurr.runfiles import SUMMARY_FILE
 from quadcurr.sim.base import SimSettings
 from quadcurr.task.dynamics import DynamicsRanges, load_dynamics
@@ -82,6 +82,7 @@ EVALUATE_KEYS = {
     "scenario",
     "controller",
     "policy",
+    "observers",
     "trials",
     "seed",
     "backend",
@@ -105,8 +106,16 @@ def load_request(cfg: DictConfig, check_rate: bool = True) -> EvaluationRequest:
     scenario = load_scenario(scenario_values, "scenario", trials)
     controller_cfg = to_plain(cfg.get("controller")) or {}
     kind = controller_cfg.pop("name", None)
+    observers = to_plain(cfg.get("observers"))
+    if kind == "ppo_observed":  # the old name of controller=ppo observers={...}
+        warn_renamed("controller=ppo_observed", "controller=ppo observers={...} (the same settings; {} their defaults)")
+        if observers is not None:
+            raise ConfigError("observers", "controller=ppo_observed sets them already: give observers= with controller=ppo")
+        kind, observers, controller_cfg = "ppo", controller_cfg, {}
+    if observers is not None and kind != "ppo":
+        raise ConfigError("observers", f"observers correct a learned policy's RPMs (controller=ppo), not controller={kind}")
     policy = cfg.get("policy")
-    learned = load_policy(policy) if kind in ("ppo", "ppo_observed") else None
+    learned = load_policy(policy) if kind == "ppo" else None
     if learned is not None:
         vehicle = resolve_vehicle(cfg.get("vehicle"), learned.vehicle, has_policy=True)
         if check_rate and not learned.flies_at(sim.dt):
@@ -121,13 +130,13 @@ def load_request(cfg: DictConfig, check_rate: bool = True) -> EvaluationRequest:
         if controller_cfg:
             raise ConfigError(f"controller.{next(iter(controller_cfg))}", "the ppo controller takes no settings")
         controller: Controller = learned
-    elif kind == "ppo_observed":
-        settings = build(ObserverSettings, controller_cfg, "controller")
-        if learned.header.action.observers is not None:
-            raise ConfigError(
-                "controller", "this policy corrects its RPMs itself (trained with task.action.observers); use controller=ppo"
-            )
-        controller = learned.with_correction(settings, vehicle, sim.dt)
+        if observers is not None:
+            settings = build(ObserverSettings, observers, "observers")
+            if learned.header.action.observers is not None:
+                raise ConfigError(
+                    "observers", "this policy corrects its RPMs itself (trained with task.action.observers): drop observers="
+                )
+            controller = learned.with_correction(settings, vehicle, sim.dt)
     elif kind == "pid":
         if policy is not None:
             raise ConfigError("policy", "controller=pid flies no policy; drop policy= or use controller=ppo")
@@ -144,7 +153,7 @@ def load_request(cfg: DictConfig, check_rate: bool = True) -> EvaluationRequest:
             raise ConfigError("policy", "controller=exported flies an export directory: policy=DIR from quadcurr export format=c")
         controller = load_exported(policy)
     else:
-        raise ConfigError("controller", f"unknown controller {kind!r}; choose ppo, ppo_observed, pid, reference, lqr or exported")
+        raise ConfigError("controller", f"unknown controller {kind!r}; choose ppo, pid, reference, lqr or exported")
     workers = check_positive(cfg.get("workers", 1), "workers")
     seed = cfg.get("seed", 0)
     if not isinstance(seed, int):

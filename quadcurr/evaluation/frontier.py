@@ -26,7 +26,7 @@ from quadcurr.errors import ConfigError
 from quadcurr.evaluation.evaluator import EvaluationRequest, load_request, score_evaluation
 
 FRONTIER_KEYS = ("sets", "controllers", "spreads", "control_hz")
-POLICY_CONTROLLERS = ("ppo", "ppo_observed", "exported")
+POLICY_CONTROLLERS = ("ppo", "ppo_observed", "exported")  # ppo_observed: the old name of ppo with observers=
 
 
 @dataclass(frozen=True)
@@ -58,7 +58,7 @@ def point_config(cfg: DictConfig, point: Point) -> DictConfig:
     plain = {k: v for k, v in to_plain(cfg).items() if k not in FRONTIER_KEYS}
     plain["controller"] = to_plain(cfg.controllers[point.controller])
     if plain["controller"].get("name") not in POLICY_CONTROLLERS:
-        plain["policy"] = None  # ``policy=`` is the learned controller's
+        plain["policy"] = plain["observers"] = None  # ``policy=`` and ``observers=`` are the learned controller's
     plain["sim"] = {**plain.get("sim", {}), "control_hz": point.control_hz}
     plain["scenario"] = {**plain["scenario"], "held_out": {**to_plain(cfg.sets[point.set_name]), "spread": point.spread}}
     return OmegaConf.create(copy.deepcopy(plain))
