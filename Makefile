@@ -58,8 +58,8 @@ bench: $(STAMP)
 
 # RUN=<finished train run dir>: make its final policy the one shipped in quadcurr/pretrained/
 ship-policy: $(STAMP)
-	@test -n "$(RUN)" || { echo "usage: make ship-policy RUN=runs/train/<run dir>"; exit 2; }
-	$(BIN)/python -m quadcurr.pretrained.ship $(RUN)
+	@test -n "$(RUN)" || { echo "usage: make ship-policy RUN=runs/train/<run dir> [NAME=crazyflie]"; exit 2; }
+	$(BIN)/python -m quadcurr.pretrained.ship $(RUN) $(NAME)
 
 clean:
 	rm -rf $(VENV) *.egg-info

@@ -5,7 +5,7 @@ defaults:
   - task: paper
   - domain: omega3
   - ppo@ppo_presets.paper: paper   # training throughput of both PPO presets
-  - ppo@ppo_presets.fast: fast
+  - ppo@ppo_presets.tuned: tuned
   - _self_
   - override hydra/job_logging: disabled
   - override hydra/hydra_logging: disabled

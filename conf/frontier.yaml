@@ -7,7 +7,7 @@ defaults:
   - /dynamics@sets.stress: stress
   - /controller@controllers.ppo: ppo
   - /controller@controllers.pid: pid
-  - /controller@controllers.pid_robust: pid_robust
+  - /controller@controllers.pid_observers: pid_observers
   - /controller@controllers.lqr: lqr
   - /controller@controllers.reference: reference
   - _self_

@@ -3,7 +3,7 @@ defaults:
   - vehicle: cf2x
   - sim: default
   - task: paper
-  - ppo: fast
+  - ppo: tuned
   - dynamics: nominal       # the model mismatch every episode draws (a stage may override it)
   - curriculum: three_stage
   - scenario@evaluation.scenario: robust

@@ -35,3 +35,24 @@ def alias_value(cfg: Mapping[str, Any], old: str, new: str, value: Any) -> Any:
     if new in command_line_keys() and old_value != value:
         raise ConfigError(old, f"{old}={old_value} and {new}={value} disagree: give {new}= alone")
     return old_value
+
+
+RENAMED_OPTION = "_renamed_"  # the key an old config-group option's file leaves for its warning
+
+
+def pop_renamed_options(cfg: Any) -> None:
+    """Warn for each old option name a config was composed from (its file, e.g.
+    ``conf/ppo/fast.yaml``, is its new option plus a ``_renamed_`` message) and take the
+    message out, so nothing downstream sees it."""
+    from omegaconf import DictConfig, ListConfig, open_dict
+
+    if isinstance(cfg, DictConfig):
+        if RENAMED_OPTION in cfg:
+            warnings.warn(f"{cfg[RENAMED_OPTION]}; the old name goes in the next release", FutureWarning, stacklevel=2)
+            with open_dict(cfg):
+                del cfg[RENAMED_OPTION]
+        for key in cfg:
+            pop_renamed_options(cfg._get_node(key))
+    elif isinstance(cfg, ListConfig):
+        for item in cfg:
+            pop_renamed_options(item)

@@ -104,19 +104,24 @@ def test_cli_reports_bad_config_in_one_line_and_exits_2() -> None:
     assert result.stdout == ""
 
 
-def test_the_shipped_policy_was_trained_by_todays_default(composer) -> None:
-    """`make train` (seed 0) composes the very config the shipped policy was trained with, and
-    that config validates: the shipped files cannot drift from the code."""
+@pytest.mark.parametrize("folder", ["", "crazyflie"])
+def test_each_shipped_policy_was_trained_by_todays_config(composer, folder: str) -> None:
+    """`quadcurr train` with the overrides its provenance records (the paper's: `make train`'s
+    default, seed 0) composes the very config each shipped policy was trained with, and that
+    config validates: the shipped files cannot drift from the code."""
+    import json
     from pathlib import Path
 
     from omegaconf import OmegaConf
 
     from quadcurr.training.curriculum import load_plan
 
-    shipped = OmegaConf.load(Path(__file__).parent.parent / "quadcurr" / "pretrained" / "config.yaml")
+    here = Path(__file__).parent.parent / "quadcurr" / "pretrained" / folder
+    shipped = OmegaConf.load(here / "config.yaml")
     load_plan(shipped)
-    default = OmegaConf.to_container(composer("train", ["progress=false"]), resolve=True)
-    assert default == OmegaConf.to_container(shipped, resolve=True)
+    overrides = json.loads((here / "provenance.json").read_text())["overrides"]
+    composed = OmegaConf.to_container(composer("train", overrides), resolve=True)
+    assert composed == OmegaConf.to_container(shipped, resolve=True)
 
 
 def test_bench_reports_the_ppo_loop_against_its_update_ceiling(tmp_path: Path) -> None:
@@ -138,7 +143,7 @@ def test_bench_reports_the_ppo_loop_against_its_update_ceiling(tmp_path: Path) -
     )
     assert result.returncode == 0, result.stderr
     report = json.loads(out.read_text())
-    for preset in ("paper", "fast"):
+    for preset in ("paper", "tuned"):
         row = report["ppo"][preset]
         assert row["samples_per_s"] > 0 and row["update_ceiling_samples_per_s"] > 0
         assert row["fraction_of_ceiling"] == pytest.approx(row["samples_per_s"] / row["update_ceiling_samples_per_s"])
@@ -183,3 +188,18 @@ def test_the_older_out_flag_becomes_the_out_override() -> None:
 
     assert _flags_to_overrides(["--out", "a.json", "seed=1"], ("out",)) == ["out=a.json", "seed=1"]
     assert _flags_to_overrides(["--out=b.json"], ("out",)) == ["out=b.json"]
+
+
+@pytest.mark.parametrize(
+    ("command", "old", "new", "node"),
+    [("train", "ppo=fast", "ppo=tuned", "ppo"), ("evaluate", "controller=pid_robust", "controller=pid_observers", "controller")],
+)
+def test_an_old_option_name_warns_and_composes_what_the_new_one_does(composer, command, old, new, node) -> None:
+    from omegaconf import OmegaConf
+
+    from quadcurr.renamed import pop_renamed_options
+
+    renamed = composer(command, [old])
+    with pytest.warns(FutureWarning, match=f"{old} is now {new}"):
+        pop_renamed_options(renamed)
+    assert OmegaConf.to_container(renamed[node]) == OmegaConf.to_container(composer(command, [new])[node])

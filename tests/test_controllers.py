@@ -103,6 +103,19 @@ def test_the_shipped_policy_names_its_vehicle_and_converts_rpm_to_thrust() -> No
     assert policy.thrust(np.full(4, cf2x.hover_rpm)) == pytest.approx(np.full(4, cf2x.weight_per_motor), rel=1e-9)
 
 
+def test_the_real_crazyflie_policy_ships_by_name_with_its_memory_and_observers(tmp_path: Path, monkeypatch) -> None:
+    policy = load_policy("crazyflie")
+    cf21 = load_vehicle("cf21")
+    assert policy.vehicle == cf21 and policy.flies_at(1 / 30)
+    assert policy.header.observation.action_history == 4 and policy.header.observation.integral_gain > 0
+    assert policy.header.action.observers is not None
+    assert policy.thrust(np.full(4, cf21.hover_rpm)) == pytest.approx(np.full(4, cf21.weight_per_motor), rel=1e-6)
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "crazyflie").mkdir()  # a folder of that name here is a path, not the shipped policy
+    with pytest.raises(PolicyLoadError, match="holds no policy"):
+        load_policy("crazyflie")
+
+
 def test_mixer_reproduces_the_simulators_thrust_and_yaw_torque(vehicle) -> None:
     rpm = np.array([14000.0, 15000.0, 13000.0, 16000.0])
     force = 3.16e-10 * rpm**2  # cf2x: kf·rpm², km = 7.94e-12 N m/RPM²
@@ -184,7 +197,7 @@ def test_the_torque_observer_cancels_unequal_motors(composer, vehicle) -> None:
     """Each motor's thrust coefficient drawn in ±10 %: a steady roll, pitch and yaw torque. The
     robust PID without the angular observer leaves a tilt and yaw offset that its integrators
     remove too slowly for most drones; with it nearly every drone meets the spec."""
-    cfg = composer("evaluate", ["controller=pid_robust", "dynamics=nominal", "dynamics.thrust_scale=[0.9,1.1]"])
+    cfg = composer("evaluate", ["controller=pid_observers", "dynamics=nominal", "dynamics.thrust_scale=[0.9,1.1]"])
     mismatch = draw_mismatch(load_dynamics(cfg.dynamics, "dynamics"), 30, 0, 240, load_vehicle())
     gains = {k: v for k, v in OmegaConf.to_container(cfg.controller).items() if k != "name"}
     settings = SimSettings(backend="vector")

@@ -40,7 +40,7 @@ def evaluate(tmp_path: Path, *overrides: str) -> subprocess.CompletedProcess:
 PID_VEHICLE = "vehicle=cf2x"
 
 
-def test_pid_robust_evaluation_writes_consistent_files(tmp_path: Path) -> None:
+def test_pid_observers_evaluation_writes_consistent_files(tmp_path: Path) -> None:
     result = evaluate(tmp_path, "controller=pid", PID_VEHICLE, "scenario=robust", "scenario.trials=30")
     assert result.returncode == 0, result.stderr
     out = tmp_path / "out"
@@ -91,8 +91,8 @@ def test_inspection_with_pid_reports_every_waypoint(tmp_path: Path) -> None:
         (["controller=pid", "scenario.trials=0"], "trials"),
         (["controller=pid", "sim.backend=gpu"], "backend"),
         (["controller=pid", "controller.tilt_p=fast"], "controller.tilt_p"),
-        (["controller=pid_robust", "controller.torque_disturbance_tau=-0.1"], "controller.torque_disturbance_tau"),
-        (["controller=pid_robust", "controller.torque_model_tau=-0.1"], "controller.torque_model_tau"),
+        (["controller=pid_observers", "controller.torque_disturbance_tau=-0.1"], "controller.torque_disturbance_tau"),
+        (["controller=pid_observers", "controller.torque_model_tau=-0.1"], "controller.torque_model_tau"),
         (["observers={motor_tau: -0.1}"], "observers.motor_tau"),
         (["observers={lift_tau: 0}"], "observers.lift_tau"),
         (["controller=pid", "observers={}"], "observers"),
@@ -158,14 +158,19 @@ def test_pid_recovers_from_pushes(vehicle) -> None:
     assert rows["success"].all() and (rows["settling_time_s"] > 0).all()
 
 
-def test_shipped_policy_reproduces_its_own_metrics(tmp_path: Path) -> None:
-    from quadcurr.controllers.loading import SHIPPED_POLICY
+@pytest.mark.parametrize("name", ["shipped", "crazyflie"])
+def test_each_shipped_policy_reproduces_its_own_metrics(tmp_path: Path, name: str) -> None:
+    """No policy=: the paper's, on cf2x; policy=crazyflie: the real-Crazyflie one, on its cf21."""
+    from quadcurr.controllers.loading import SHIPPED_BY_NAME, SHIPPED_POLICY
 
-    shipped = json.loads((SHIPPED_POLICY.parent / "metrics.json").read_text())
-    result = evaluate(tmp_path, "scenario.trials=30", "seed=0")  # no policy=: the shipped one
+    folder = SHIPPED_POLICY.parent if name == "shipped" else SHIPPED_BY_NAME[name].parent
+    shipped = json.loads((folder / "metrics.json").read_text())
+    chosen = [] if name == "shipped" else [f"policy={name}"]
+    result = evaluate(tmp_path, "scenario.trials=30", "seed=0", *chosen)
     assert result.returncode == 0, result.stderr
     fresh = json.loads((tmp_path / "out" / "metrics.json").read_text())
-    assert fresh["policy"] == "shipped" and fresh["backend"] == "pybullet"
+    assert fresh["policy"] == name and fresh["backend"] == "pybullet"
+    assert fresh["vehicle"] == ("cf2x" if name == "shipped" else "cf21")
     assert fresh["overall"] == pytest.approx(shipped["overall"])
     for region, summary in shipped["regions"].items():
         assert fresh["regions"][region] == pytest.approx(summary)

@@ -244,7 +244,7 @@ def test_plateau_stops_a_stage_early(composer, tmp_path: Path) -> None:
 
 
 def test_short_real_training_raises_the_ecr(composer, tmp_path: Path) -> None:
-    """Ω1 from scratch on the vector simulator, one attempt of 300k steps of ppo=fast: far
+    """Ω1 from scratch on the vector simulator, one attempt of 300k steps of ppo=tuned: far
     above the untrained policy (with the searched step the ECR passes 1500 at ~230k)."""
     cfg = composer(
         "train",

@@ -58,8 +58,8 @@ def bench(cfg: DictConfig) -> dict:
     report["ppo"] = {}
     for name, ppo in presets.items():
         report["ppo"][name] = ppo_rate(vehicle, sim, task, domain, ppo, rollouts, seed)
-    if {"paper", "fast"} <= set(presets):
-        report["ppo"]["fast_vs_paper"] = report["ppo"]["fast"]["samples_per_s"] / report["ppo"]["paper"]["samples_per_s"]
+    if {"paper", "tuned"} <= set(presets):
+        report["ppo"]["tuned_vs_paper"] = report["ppo"]["tuned"]["samples_per_s"] / report["ppo"]["paper"]["samples_per_s"]
     report["agreement"] = backend_agreement(vehicle, sim, float(cfg.agreement_horizon_s), seed=seed, random_start=domain)
     text = json.dumps(report, indent=2)
     print(text)

@@ -7,12 +7,15 @@ from collections.abc import Callable
 from typing import Any
 
 from quadcurr.errors import ConfigError, ControllerInputError, ExportError, PolicyLoadError
+from quadcurr.renamed import pop_renamed_options
 
 CONFIG_PATH = "pkg://quadcurr.conf"
 
 
 def run_reporting_errors(command: Callable[[Any], Any], cfg: Any) -> Any:
-    """Run ``command(cfg)``; a bad config or policy becomes one line on stderr, exit status 2."""
+    """Run ``command(cfg)``; a bad config or policy becomes one line on stderr, exit status 2.
+    An old option name the config was composed from warns first (quadcurr/renamed.py)."""
+    pop_renamed_options(cfg)
     try:
         return command(cfg)
     except (ConfigError, PolicyLoadError, ControllerInputError, ExportError) as exc:

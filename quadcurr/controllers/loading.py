@@ -5,7 +5,9 @@
   (``controllers/checkpoint.py``; nothing in the file is executed);
 - a stage folder — its ``policy.npz`` or ``final.zip``;
 - a training run directory — the final policy its ``summary.json`` names;
-- nothing — the policy shipped in the package.
+- nothing — the policy shipped in the package (``make train``'s curriculum on ``cf2x``);
+- ``"crazyflie"`` — the real-Crazyflie policy shipped beside it (``experiment=crazyflie`` on
+  ``cf21``, ``quadcurr/pretrained/crazyflie/``).
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from quadcurr.task.settings import TaskSettings
 from quadcurr.vehicle import Vehicle
 
 SHIPPED_POLICY = Path(__file__).resolve().parent.parent / "pretrained" / POLICY_FILE
+SHIPPED_BY_NAME = {"crazyflie": SHIPPED_POLICY.parent / "crazyflie" / POLICY_FILE}  # what else ships, by name
 
 
 def header_for(task: TaskSettings, vehicle: Vehicle, activation: str, bounded_mean: bool, control_dt: float) -> PolicyHeader:
@@ -55,10 +58,11 @@ def policy_from_state_dict(state_dict: dict[str, Any], header: PolicyHeader) -> 
 
 def load_policy(path: str | Path | None = None) -> LearnedPolicy:
     """The controller stored at ``path`` (see the module docstring for what it may be)."""
-    if path is None:
-        if not SHIPPED_POLICY.exists():
-            raise PolicyLoadError(f"no policy given and none shipped at {SHIPPED_POLICY}")
-        return LearnedPolicy.load(SHIPPED_POLICY)
+    if path is None or (isinstance(path, str) and path in SHIPPED_BY_NAME and not Path(path).exists()):
+        shipped = SHIPPED_POLICY if path is None else SHIPPED_BY_NAME[path]
+        if not shipped.exists():
+            raise PolicyLoadError(f"no policy shipped at {shipped}")
+        return LearnedPolicy.load(shipped)
     path = Path(path)
     if not path.exists():
         raise PolicyLoadError(f"no policy at {path}")

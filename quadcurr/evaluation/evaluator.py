@@ -235,6 +235,7 @@ def score_evaluation(request: EvaluationRequest) -> tuple[Flights, pd.DataFrame,
     metrics = {
         "scenario": request.scenario.name,
         "controller": request.controller.name,
+        "vehicle": request.vehicle.name,
         "backend": request.sim.backend,
         "policy": policy,
         "seed": request.seed,

@@ -1,1 +1,2 @@
-"""The policy shipped with quadcurr: ``load_policy()`` with no argument returns it."""
+"""The policies shipped with quadcurr: ``load_policy()`` returns the paper's (``cf2x``),
+``load_policy("crazyflie")`` the real-Crazyflie one (README.md here says what each is)."""

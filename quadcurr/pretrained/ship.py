@@ -15,7 +15,7 @@ from pathlib import Path
 from omegaconf import OmegaConf
 
 from quadcurr.config import load_environment
-from quadcurr.controllers.loading import SHIPPED_POLICY, load_policy
+from quadcurr.controllers.loading import SHIPPED_BY_NAME, SHIPPED_POLICY, load_policy
 from quadcurr.errors import ConfigError, PolicyLoadError
 from quadcurr.evaluation.evaluator import EvaluationRequest, score_evaluation
 from quadcurr.evaluation.scenarios import load_scenario
@@ -28,6 +28,7 @@ EVALUATIONS = {"metrics.json": 30, "metrics_1000.json": 1000}
 
 
 def ship(run_dir: Path, dest: Path = HERE, evaluations: dict[str, int] = EVALUATIONS) -> None:
+    dest.mkdir(parents=True, exist_ok=True)
     shipped_at = git_commit()  # before this writes into the package, which would read as -dirty
     summary = json.loads((run_dir / SUMMARY_FILE).read_text())
     policy = load_policy(run_dir)  # fails clearly on an unfinished or broken run
@@ -41,6 +42,7 @@ def ship(run_dir: Path, dest: Path = HERE, evaluations: dict[str, int] = EVALUAT
         "seed": summary["seed"],
         "trained_at_commit": _read_commit(run_dir),
         "shipped_at_commit": shipped_at,
+        "overrides": _overrides(run_dir),  # `quadcurr train <these>` composes its config.yaml
     }
     (dest / "provenance.json").write_text(json.dumps(provenance, indent=2) + "\n")
     robust = OmegaConf.load(str(files("quadcurr.conf") / "scenario" / "robust.yaml"))
@@ -71,6 +73,13 @@ def _shown(run_dir: Path) -> str:
         return run_dir.name
 
 
+def _overrides(run_dir: Path) -> list[str]:
+    """The run's command-line overrides as Hydra recorded them, less Hydra's own (its folder)."""
+    path = run_dir / ".hydra" / "overrides.yaml"
+    recorded = OmegaConf.load(path) if path.exists() else []
+    return [str(o) for o in recorded if not str(o).startswith("hydra.")]
+
+
 def _read_commit(run_dir: Path) -> str | None:
     """The commit the run was trained at (its ``commit.txt``), if it recorded one."""
     path = run_dir / COMMIT_FILE
@@ -78,9 +87,9 @@ def _read_commit(run_dir: Path) -> str | None:
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
-        raise SystemExit("usage: python -m quadcurr.pretrained.ship RUN_DIR")
+    if len(sys.argv) not in (2, 3) or (len(sys.argv) == 3 and sys.argv[2] not in SHIPPED_BY_NAME):
+        raise SystemExit(f"usage: python -m quadcurr.pretrained.ship RUN_DIR [{'|'.join(SHIPPED_BY_NAME)}]")
     try:
-        ship(Path(sys.argv[1]))
+        ship(Path(sys.argv[1]), HERE if len(sys.argv) == 2 else SHIPPED_BY_NAME[sys.argv[2]].parent)
     except (ConfigError, PolicyLoadError) as exc:
         raise SystemExit(f"ship: {exc}") from None

@@ -64,7 +64,7 @@ def new_ppo(env: VecEnv, s: PPOSettings, seed: int) -> PPO:
 
     It turns off PyTorch's argument checks of distributions for the process: they re-check
     every Gaussian's mean and scale, and every action's log-probability, at each policy
-    call and minibatch, about a tenth of ``ppo=fast``'s loop (docs/notes/ppo-loop-2026-12-18.md),
+    call and minibatch, about a tenth of ``ppo=tuned``'s loop (docs/notes/ppo-loop-2026-12-18.md),
     while the policy's means and scales are finite by construction; the numbers are unchanged."""
     torch.distributions.Distribution.set_default_validate_args(False)
     policy_kwargs: dict[str, Any] = {
