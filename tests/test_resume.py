@@ -104,34 +104,44 @@ def test_sigkill_then_resume_finishes_without_repeating_work(tmp_path: Path) -> 
     assert steps == sorted(steps), "resumed metrics continue the step axis, not restart it"
 
 
-def test_a_kill_between_the_checkpoint_and_progress_json_resumes_at_the_checkpoint(composer, tmp_path: Path, monkeypatch) -> None:
-    """The checkpoint is written first, progress.json after it; a kill in between leaves the
-    record one save behind the learner. The resumed stage must still stop at its cap, counted
-    from the learner's own step, not run one checkpoint interval past it."""
-    overrides = [
+def one_stage_run(tmp_path: Path, cap: int, checkpoint_every: int) -> list[str]:
+    return [
         "curriculum=one_stage",
         "experiment=smoke",
-        f"budget.stop.max_timesteps={STAGE_CAP}",
-        "budget.checkpoint_every=4096",
+        f"budget.stop.max_timesteps={cap}",
+        f"budget.checkpoint_every={checkpoint_every}",
         "evaluation.enabled=false",
         "progress=false",
         f"mlflow.tracking_uri=sqlite:///{tmp_path}/mlflow.db",
     ]
+
+
+def train_killed_after_a_checkpoint(composer, overrides: list[str], run_dir: Path, monkeypatch, at_step: int = 0) -> None:
+    """Train until a checkpoint at ``at_step`` or later is on disk, then die before the
+    progress file that follows it (an exception raised right after the checkpoint's write)."""
     real_save = stage_module.save_checkpoint
 
-    def killed_after_the_second_checkpoint(model, path, *args) -> None:
+    def killed_after_the_checkpoint(model, path, *args) -> None:
         real_save(model, path, *args)
-        if path.name == CHECKPOINT and model.num_timesteps >= 8192:
+        if path.name == CHECKPOINT and model.num_timesteps >= at_step:
             raise RuntimeError("killed")
 
-    monkeypatch.setattr(stage_module, "save_checkpoint", killed_after_the_second_checkpoint)
-    run_dir = tmp_path / "run"
+    monkeypatch.setattr(stage_module, "save_checkpoint", killed_after_the_checkpoint)
     with pytest.raises(RuntimeError, match="killed"):
         train(composer("train", overrides), run_dir)
+    monkeypatch.setattr(stage_module, "save_checkpoint", real_save)
+
+
+def test_a_kill_between_the_checkpoint_and_progress_json_resumes_at_the_checkpoint(composer, tmp_path: Path, monkeypatch) -> None:
+    """The checkpoint is written first, progress.json after it; a kill in between leaves the
+    record one save behind the learner. The resumed stage must still stop at its cap, counted
+    from the learner's own step, not run one checkpoint interval past it."""
+    overrides = one_stage_run(tmp_path, STAGE_CAP, 4096)
+    run_dir = tmp_path / "run"
+    train_killed_after_a_checkpoint(composer, overrides, run_dir, monkeypatch, at_step=8192)
     record = json.loads((run_dir / "progress.json").read_text())["stages"][0]
     assert 0 < record["timesteps"] < 8192  # behind the checkpoint on disk
 
-    monkeypatch.setattr(stage_module, "save_checkpoint", real_save)
     cfg = composer("train", overrides)
     with open_dict(cfg):
         cfg.resume = str(run_dir)
@@ -262,27 +272,9 @@ def test_training_again_into_a_run_folder_continues_that_run_and_refuses_another
 ) -> None:
     """What a requeued SLURM job does: the same command into the same folder goes on with the
     unfinished run; once it finished, answers with its summary; another config is refused."""
-    overrides = [
-        "curriculum=one_stage",
-        "experiment=smoke",
-        "budget.stop.max_timesteps=8192",
-        "budget.checkpoint_every=2048",
-        "evaluation.enabled=false",
-        "progress=false",
-        f"mlflow.tracking_uri=sqlite:///{tmp_path}/mlflow.db",
-    ]
-    real_save = stage_module.save_checkpoint
-
-    def killed_after_a_checkpoint(model, path, *args) -> None:
-        real_save(model, path, *args)
-        if path.name == CHECKPOINT:
-            raise RuntimeError("killed")
-
-    monkeypatch.setattr(stage_module, "save_checkpoint", killed_after_a_checkpoint)
+    overrides = one_stage_run(tmp_path, 8192, 2048)
     run_dir = tmp_path / "run"
-    with pytest.raises(RuntimeError, match="killed"):
-        train(composer("train", overrides), run_dir)
-    monkeypatch.setattr(stage_module, "save_checkpoint", real_save)
+    train_killed_after_a_checkpoint(composer, overrides, run_dir, monkeypatch)
     summary = train(composer("train", overrides), run_dir)
     err = capsys.readouterr().err
     assert "continuing the unfinished run of this config" in err and "resuming stage omega3 at " in err
