@@ -2,7 +2,7 @@
 defaults:
   - vehicle: cf2x
   - sim: default
-  - task: paper
+  - task: tuned             # the paper's task with training's departures; task=paper: the paper's own
   - ppo: tuned
   - dynamics: nominal       # the model mismatch every episode draws (a stage may override it)
   - curriculum: three_stage
@@ -29,19 +29,8 @@ objective:                # what the job returns to a sweeper (Optuna tunes on i
   seeds: null             # a list: train once per seed, return their aggregate (one trial, several seeds)
   aggregate: median       # median | worst (the most samples, the lowest success): every seed must hold
 
-# Learning-side choices (measured: docs/notes/results-2026-12-14.md); the reward and the stages
-# stay the paper's.
-task:
-  reward_scale: 0.01      # the learner sees R/100; ECR is logged unscaled
-  observation:
-    kind: heading         # target-relative, in the drone's heading frame
-    clip_position: 1.0    # m; at 0.3 far starts cruise in at ~0.5 m/s and settle too late (docs/notes/hover-pin-2026-12-18.md)
-  action:
-    scale: 0.2            # ±20 % RPM around hover (the paper's stack: ±5 %)
-  out_of_bounds: terminate  # as truncations (bootstrapped) PPO learned to leave the region …
-  tilt_limit: terminate     # … and to tilt past 15°; warm-up and Ω1 keep out_of_bounds: truncate
-  reward:
-    yaw_weight: 3.0       # Te = ‖Δp‖ + 3·|Δψ| (the paper: 1); with 1 the yaw error drifted past 2°
+# The task's departures from the paper are task=tuned (conf/task/tuned.yaml); this one is PPO's,
+# for the tuned task's ±20 % action range.
 ppo:
   log_std_init: -1.4      # exploration noise e^-1.4 · 20 % ≈ 5 % RPM
 

@@ -4,16 +4,10 @@
 # from the start (no warm-up, no growth). Here it does not learn to fly (docs/results.md):
 #   quadcurr train experiment=paper
 defaults:
+  - override /task: paper
   - override /ppo: paper
   - override /budget: paper
 
-task:
-  reward_scale: 1.0
-  observation: {kind: paper, clip_position: null}
-  action: {scale: 0.05}
-  out_of_bounds: truncate
-  tilt_limit: truncate
-  reward: {yaw_weight: 1.0}
 ppo:
   log_std_init: 0.0
 curriculum:
