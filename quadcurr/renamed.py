@@ -13,7 +13,11 @@ from quadcurr.errors import ConfigError
 
 
 def warn_renamed(old: str, new: str) -> None:
-    warnings.warn(f"{old} is now {new}; the old name goes in the next release", FutureWarning, stacklevel=3)
+    _warn(f"{old} is now {new}")
+
+
+def _warn(message: str) -> None:
+    warnings.warn(f"{message}; the old name goes in the next release", FutureWarning, stacklevel=4)
 
 
 def command_line_keys() -> set[str]:
@@ -48,7 +52,7 @@ def pop_renamed_options(cfg: Any) -> None:
 
     if isinstance(cfg, DictConfig):
         if RENAMED_OPTION in cfg:
-            warnings.warn(f"{cfg[RENAMED_OPTION]}; the old name goes in the next release", FutureWarning, stacklevel=2)
+            _warn(str(cfg[RENAMED_OPTION]))
             with open_dict(cfg):
                 del cfg[RENAMED_OPTION]
         for key in cfg:

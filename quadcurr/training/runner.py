@@ -71,7 +71,7 @@ class CurriculumRunner:
 
     def _start(self) -> RunState:
         self.run_dir.mkdir(parents=True, exist_ok=True)
-        write_atomic(self.run_dir / CONFIG_FILE, OmegaConf.to_yaml(self.cfg, resolve=True))
+        write_atomic(self.run_dir / CONFIG_FILE, resolved_config(self.cfg))
         commit = git_commit()
         write_atomic(self.run_dir / COMMIT_FILE, commit + "\n")
         parent = self.tracker.start(f"{self.plan.curriculum}_seed{self.plan.run.seed}", self.tags | {"git_commit": commit})
@@ -240,6 +240,11 @@ def write_ecr_figure(curriculum: str, state: RunState, path: Path) -> bool:
     return True
 
 
+def resolved_config(cfg: DictConfig) -> str:
+    """A run's ``config.yaml``: what it is started with, and what tells a run of the same config."""
+    return OmegaConf.to_yaml(cfg, resolve=True)
+
+
 def train(cfg: DictConfig, run_dir: Path, tags: dict[str, str] | None = None) -> dict[str, Any]:
     """Validate ``cfg`` and run its curriculum in ``run_dir``, or resume ``cfg.resume``.
 
@@ -254,7 +259,7 @@ def train(cfg: DictConfig, run_dir: Path, tags: dict[str, str] | None = None) ->
         return _resume(run_dir, tags)
     plan = load_plan(cfg)
     if (run_dir / PROGRESS_FILE).exists():
-        if (run_dir / CONFIG_FILE).read_text() != OmegaConf.to_yaml(cfg, resolve=True):
+        if (run_dir / CONFIG_FILE).read_text() != resolved_config(cfg):
             raise ConfigError("hydra.run.dir", f"{run_dir} holds a run of another config: train elsewhere, or resume={run_dir}")
         if (run_dir / SUMMARY_FILE).exists():
             print(f"{run_dir} holds this run, finished", file=sys.stderr)
