@@ -18,24 +18,26 @@ from quadcurr.sim.perturbation import N_FEATURES, Perturbation
 from quadcurr.training.curriculum import TrainPlan, load_plan
 from quadcurr.training.ppo import load_ppo, new_ppo
 from quadcurr.training.runner import train
+from quadcurr.vehicle import load_vehicle
 
 INFORMED = ("ppo.critic_observes_dynamics=true", "dynamics=realistic", "vehicle=cf21")
 
 
 def test_features_are_each_difference_from_the_model_in_its_unit() -> None:
+    cf21 = load_vehicle("cf21")
     p = Perturbation(
         mass_scale=np.array([1.05]),
         inertia_scale=np.array([[0.7, 1.0, 1.3]]),
         thrust_scale=np.array([[0.9, 1.0, 1.05, 1.1]]),
         torque_scale=np.array([[0.9 * 0.7, 0.7, 1.05 * 0.7, 1.1 * 0.7]]),  # the drone's km/kf ratio 0.7
-        motor_tau_up_s=np.array([0.1]),
-        motor_tau_down_s=np.array([0.3]),
+        motor_tau_up_s=np.array([cf21.motor_tau_up_s + 0.1]),
+        motor_tau_down_s=np.array([cf21.motor_tau_down_s + 0.3]),
         latency_steps=np.array([6]),  # at 240 Hz: 25 ms
         external_force_N=np.array([[0.01, -0.005, 0.0]]),
     )
     expected = [0.5, -1, 0, 1, -1, 0, 0.5, 1, -1, 0.5, 1.5, 1.25, 1, -0.5, 0]
-    np.testing.assert_allclose(p.features(240), [expected], atol=1e-12)
-    assert p.features(240).shape == (1, N_FEATURES)
+    np.testing.assert_allclose(p.features(cf21, 240), [expected], atol=1e-12)
+    np.testing.assert_array_equal(Perturbation.nominal(3, cf21).features(cf21, 240), np.zeros((3, N_FEATURES)))
 
 
 def informed_env(plan: TrainPlan, seed: int = 0) -> QuadVecEnv:
@@ -74,6 +76,11 @@ def test_the_actor_sees_only_what_a_deployed_policy_sees_and_the_critic_also_the
     width = env.task.obs_dim
     assert model.policy.state_dict()["mlp_extractor.policy_net.0.weight"].shape[1] == width
     assert model.policy.state_dict()["mlp_extractor.value_net.0.weight"].shape[1] == width + N_FEATURES
+    obs = env.reset()
+    other = obs.copy()
+    other[:, width:] = np.random.default_rng(1).normal(size=(len(obs), N_FEATURES))
+    with torch.no_grad():  # from scratch it values every drone as if it were not told
+        np.testing.assert_array_equal(*(model.policy.predict_values(torch.as_tensor(o)).numpy() for o in (obs, other)))
     model.learn(total_timesteps=2 * model.n_steps * model.n_envs)  # weights away from their start
     obs = env.reset()
     other = obs.copy()

@@ -96,10 +96,11 @@ class Perturbation:
 
         return Perturbation(*(pick(f.name) for f in fields(self)))
 
-    def features(self, physics_hz: int) -> np.ndarray:
-        """(N, ``N_FEATURES``) each drone's difference from the model in ``FEATURE_UNITS``:
+    def features(self, vehicle: Vehicle, physics_hz: int) -> np.ndarray:
+        """(N, ``N_FEATURES``) each drone's difference from ``vehicle`` in ``FEATURE_UNITS``:
         scales as their offset from 1, the yaw torque's ratio to thrust (one draw per drone),
-        motor time constants and latency absolute, the force per world axis."""
+        the motor time constants' offsets from the vehicle's, latency, the force per world
+        axis. The model itself is all zeros."""
         u = FEATURE_UNITS
         yaw_ratio = self.torque_scale[:, :1] / self.thrust_scale[:, :1]
         return np.hstack(
@@ -108,8 +109,8 @@ class Perturbation:
                 (self.inertia_scale - 1.0) / u["inertia_scale"],
                 (self.thrust_scale - 1.0) / u["thrust_scale"],
                 (yaw_ratio - 1.0) / u["yaw_ratio"],
-                self.motor_tau_up_s[:, None] / u["motor_tau_s"],
-                self.motor_tau_down_s[:, None] / u["motor_tau_s"],
+                (self.motor_tau_up_s[:, None] - vehicle.motor_tau_up_s) / u["motor_tau_s"],
+                (self.motor_tau_down_s[:, None] - vehicle.motor_tau_down_s) / u["motor_tau_s"],
                 self.latency_steps[:, None] / physics_hz / u["latency_s"],
                 self.external_force_N / u["external_force_N"],
             ]

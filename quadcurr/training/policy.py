@@ -77,6 +77,13 @@ class BoundedMeanPolicy(ActorCriticPolicy):
         super()._build(lr_schedule)
         # Tanh has no parameters, so the optimizer _build made still holds every one of them.
         self.action_net = nn.Sequential(self.action_net, nn.Tanh())
+        if not self.share_features_extractor:
+            # What only the critic is told starts with zero weights: on the model every drone
+            # tells the same, so those weights would keep their random start until a stage
+            # spreads the dynamics and then swing every value (and every bootstrapped
+            # truncation) at once; from zero the critic learns what they are worth.
+            with torch.no_grad():
+                self.mlp_extractor.value_net[0].weight[:, self.pi_features_extractor.features_dim :] = 0.0
 
     def _get_action_dist_from_latent(self, latent_pi: torch.Tensor) -> Distribution:
         if not self.pinned:
