@@ -19,5 +19,4 @@ activation: tanh
 log_std_init: 0.0
 bounded_mean: false     # SB3's stock MlpPolicy, as the paper used
 pin_hover: false        # ours: true makes the actor command exactly hover at rest at the target
-critic_observes_dynamics: false  # ours: true tells the critic (not the actor) each drone's dynamics
 torch_threads: 1

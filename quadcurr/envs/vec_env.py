@@ -8,12 +8,6 @@ Truncated episodes are bootstrapped (reward += γ·V(terminal observation)). SB3
 episode at a time, a value-network call each, which made it the cost of a whole PPO rollout
 here (thousands of early truncations per rollout); with :meth:`QuadVecEnv.set_bootstrap`
 this env does it for all of them in one call and hides the truncation flag from SB3.
-
-With ``critic_observes_dynamics`` each observation ends in the drone's dynamics
-(``Perturbation.features``) for an asymmetric actor-critic: the critic is told how this drone
-differs from the model, the actor (``training/policy.py``) sees only what a deployed policy
-sees. A value that knows the dynamics no longer averages the returns of drones that cannot be
-told apart, so its advantages are less noisy where the spread is wide.
 """
 
 from __future__ import annotations
@@ -27,7 +21,6 @@ import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
 
 from quadcurr.sim import SimSettings, make_simulator
-from quadcurr.sim.perturbation import N_FEATURES
 from quadcurr.task.core import StabilizationTask
 from quadcurr.task.domains import DomainMixture, InitDomain
 from quadcurr.task.dynamics import DynamicsRanges
@@ -47,11 +40,9 @@ class QuadVecEnv(VecEnv):
         domain: InitDomain | DomainMixture,
         seed: int | None = None,
         dynamics: DynamicsRanges | None = None,
-        critic_observes_dynamics: bool = False,
     ) -> None:
         self.task = StabilizationTask(make_simulator(vehicle, sim, n_envs), vehicle, task, domain, seed, dynamics)
-        self.critic_observes_dynamics = critic_observes_dynamics
-        dim = self.task.obs_dim + (N_FEATURES if critic_observes_dynamics else 0)
+        dim = self.task.obs_dim
         super().__init__(
             n_envs,
             gym.spaces.Box(-np.inf, np.inf, (dim,), np.float32),
@@ -76,7 +67,7 @@ class QuadVecEnv(VecEnv):
         self._reset_options()
         self._returns[:] = 0.0
         self._lengths[:] = 0
-        return self._told(self.task.reset())
+        return self.task.reset()
 
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = np.asarray(actions)
@@ -86,7 +77,7 @@ class QuadVecEnv(VecEnv):
         self._returns += result.reward
         self._lengths += 1
         done = result.done
-        obs = self._told(result.obs)
+        obs = result.obs
         infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
         ended = np.flatnonzero(done)
         reward = (result.reward * self.task.settings.reward_scale).astype(np.float32)
@@ -96,7 +87,7 @@ class QuadVecEnv(VecEnv):
             reward[cut] += self._gamma * np.asarray(self._value_fn(obs[cut]), dtype=np.float32).reshape(-1)
         if ended.size:
             elapsed = round(time.time() - self._start_time, 6)
-            fresh = self._told(self.task.reset(ended), ended)
+            fresh = self.task.reset(ended)
             # Per-episode values as Python scalars in one conversion each: early in training
             # thousands of episodes end per rollout, and this loop is part of every step.
             terminal = obs[ended]  # one copy of the ended rows; each info holds a view of its row
@@ -116,13 +107,6 @@ class QuadVecEnv(VecEnv):
             self._returns[ended] = 0.0
             self._lengths[ended] = 0
         return obs, reward, done, infos
-
-    def _told(self, obs: np.ndarray, indices: np.ndarray | None = None) -> np.ndarray:
-        """``obs`` of drones ``indices`` (all when None) with what the critic is told, if any."""
-        if not self.critic_observes_dynamics:
-            return obs
-        features = self.task.dynamics_features if indices is None else self.task.dynamics_features[indices]
-        return np.hstack([obs, features]).astype(obs.dtype, copy=False)
 
     def close(self) -> None:
         self.task.sim.close()

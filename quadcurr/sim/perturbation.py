@@ -15,9 +15,6 @@ without one.
 
 At a reset the motors spin at hover RPM of the nominal model and the latency line is full
 of that command, as for a drone handed over in flight.
-
-:meth:`Perturbation.features` is the same difference as a few numbers of order one, for a
-critic that is told each drone's dynamics (``ppo.critic_observes_dynamics``).
 """
 
 from __future__ import annotations
@@ -27,19 +24,6 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from quadcurr.vehicle import Vehicle
-
-# What one unit of each feature is: about the half-width of the realistic spread
-# (conf/dynamics/realistic.yaml), so every feature of a stock Crazyflie lies within about ±1.
-FEATURE_UNITS = {
-    "mass_scale": 0.1,
-    "inertia_scale": 0.3,
-    "thrust_scale": 0.1,
-    "yaw_ratio": 0.3,
-    "motor_tau_s": 0.2,
-    "latency_s": 0.02,
-    "external_force_N": 0.01,
-}
-N_FEATURES = 15  # mass, 3 inertias, 4 thrusts, the yaw ratio, 2 motor constants, latency, 3 forces
 
 
 @dataclass(frozen=True)
@@ -95,26 +79,6 @@ class Perturbation:
             return np.where(keep.reshape((-1,) + (1,) * (mine.ndim - 1)), mine, getattr(other, name))
 
         return Perturbation(*(pick(f.name) for f in fields(self)))
-
-    def features(self, vehicle: Vehicle, physics_hz: int) -> np.ndarray:
-        """(N, ``N_FEATURES``) each drone's difference from ``vehicle`` in ``FEATURE_UNITS``:
-        scales as their offset from 1, the yaw torque's ratio to thrust (one draw per drone),
-        the motor time constants' offsets from the vehicle's, latency, the force per world
-        axis. The model itself is all zeros."""
-        u = FEATURE_UNITS
-        yaw_ratio = self.torque_scale[:, :1] / self.thrust_scale[:, :1]
-        return np.hstack(
-            [
-                (self.mass_scale[:, None] - 1.0) / u["mass_scale"],
-                (self.inertia_scale - 1.0) / u["inertia_scale"],
-                (self.thrust_scale - 1.0) / u["thrust_scale"],
-                (yaw_ratio - 1.0) / u["yaw_ratio"],
-                (self.motor_tau_up_s[:, None] - vehicle.motor_tau_up_s) / u["motor_tau_s"],
-                (self.motor_tau_down_s[:, None] - vehicle.motor_tau_down_s) / u["motor_tau_s"],
-                self.latency_steps[:, None] / physics_hz / u["latency_s"],
-                self.external_force_N / u["external_force_N"],
-            ]
-        )
 
     def motor_alphas(self, physics_dt: float) -> tuple[np.ndarray, np.ndarray]:
         """Per drone, the fraction of the gap a motor closes in one physics step when speeding

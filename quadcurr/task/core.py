@@ -14,7 +14,6 @@ from typing import Literal
 import numpy as np
 
 from quadcurr.sim.base import OMEGA, POS, Simulator
-from quadcurr.sim.perturbation import N_FEATURES
 from quadcurr.task.actions import actions_to_rpm
 from quadcurr.task.domains import DomainMixture, InitDomain
 from quadcurr.task.dynamics import DynamicsRanges
@@ -75,8 +74,6 @@ class StabilizationTask:
         if self.correction is not None:
             self.correction.reset(self.n)
         self.seen = np.zeros((self.n, 12))  # the states as the policy last saw them (for the correction)
-        # each drone's dynamics as a critic that is told them sees them (Perturbation.features)
-        self.dynamics_features = np.zeros((self.n, N_FEATURES))  # the model: zeros
 
     def set_start_distribution(self, domain: InitDomain | DomainMixture, dynamics: DynamicsRanges | None) -> None:
         """Where the next episodes start and which mismatch they draw (an automatic
@@ -116,10 +113,7 @@ class StabilizationTask:
         else:
             self.targets[idx] = self.settings.target.as_array()
         if self.dynamics is not None and self.dynamics.perturbs_dynamics:
-            physics_hz = self.sim.settings.physics_hz
-            drawn = self.dynamics.sample(self.rng, len(idx), physics_hz, self.vehicle)
-            self.sim.set_perturbation(drawn, idx)
-            self.dynamics_features[idx] = drawn.features(self.vehicle, physics_hz)
+            self.sim.set_perturbation(self.dynamics.sample(self.rng, len(idx), self.sim.settings.physics_hz, self.vehicle), idx)
         self.sim.reset(states, idx)
         current = self.sim.states()[idx]
         self.states[idx] = current

@@ -29,7 +29,6 @@ from quadcurr.controllers.checkpoint import (
 from quadcurr.controllers.learned import PolicyHeader
 from quadcurr.envs.vec_env import QuadVecEnv
 from quadcurr.errors import PolicyLoadError
-from quadcurr.sim.perturbation import N_FEATURES
 from quadcurr.task.observation import ObservationSettings
 from quadcurr.training.policy import BoundedMeanPolicy
 from quadcurr.training.resume_state import ResumeState
@@ -73,14 +72,10 @@ def new_ppo(env: VecEnv, s: PPOSettings, seed: int) -> PPO:
         "activation_fn": ACTIVATIONS[s.activation],
         "log_std_init": s.log_std_init,
     }
-    if (s.pin_hover or s.critic_observes_dynamics) and not isinstance(env, QuadVecEnv):
-        raise TypeError("a hover-pinned actor or an informed critic learns on a QuadVecEnv, which knows the task")
     if s.pin_hover:
+        if not isinstance(env, QuadVecEnv):
+            raise TypeError("a hover-pinned actor learns on a QuadVecEnv, which knows the target it hovers at")
         policy_kwargs["pinned_observation"] = [float(v) for v in env.task.at_rest_observation()]
-    if s.critic_observes_dynamics:
-        if not env.critic_observes_dynamics:
-            raise ValueError("ppo.critic_observes_dynamics needs an env built with critic_observes_dynamics=True")
-        policy_kwargs["actor_inputs"] = env.task.obs_dim
     policy = BoundedMeanPolicy if s.bounded_mean else "MlpPolicy"
     model = PPO(policy, env, policy_kwargs=policy_kwargs, seed=seed, device="cpu", verbose=0, **_hyperparameters(s))
     return _bootstrap_in_env(model)
@@ -105,8 +100,7 @@ def load_ppo(path: Path, env: VecEnv, s: PPOSettings, seed: int, observation: Ob
         policy_state, optimizer_state = read_tensors(path, POLICY_TENSORS), read_tensors(path, OPTIMIZER_TENSORS)
         if columns is not None:
             names = [name for name, _ in model.policy.named_parameters()]
-            critic_only = N_FEATURES if s.critic_observes_dynamics else 0
-            widen(policy_state, optimizer_state, names, columns, observation.dim, critic_only)
+            widen(policy_state, optimizer_state, names, columns, observation.dim)
         if PINNED_OBSERVATION in policy_state:  # o* as this stage observes it (a widened one too)
             policy_state[PINNED_OBSERVATION] = model.policy.pinned_observation.clone()
         model.policy.load_state_dict(policy_state)

@@ -10,7 +10,7 @@ from quadcurr.configtools import check, check_positive_or_null
 from quadcurr.tracking import TrackingSettings
 
 # network settings added after the checkpoint format, with what a checkpoint without them did
-NETWORK_SETTINGS_ADDED_LATER = {"pin_hover": False, "critic_observes_dynamics": False}
+NETWORK_SETTINGS_ADDED_LATER = {"pin_hover": False}
 
 
 @dataclass(frozen=True)
@@ -41,9 +41,6 @@ class PPOSettings:
     # The actor's mean at rest at the target (memory fresh) is exactly hover: its pre-tanh output
     # there is subtracted everywhere (training/policy.py), so training cannot drift the hover point.
     pin_hover: bool = False
-    # An asymmetric actor-critic: the critic is also told each drone's dynamics (mass, inertia,
-    # motors, latency, force), the actor sees what a deployed policy sees (envs/vec_env.py).
-    critic_observes_dynamics: bool = False
     torch_threads: int = 1
 
     def __post_init__(self) -> None:
@@ -55,11 +52,6 @@ class PPOSettings:
         check(0 <= self.gae_lambda <= 1, "gae_lambda", f"must lie in [0, 1], got {self.gae_lambda}")
         check(
             self.bounded_mean or not self.pin_hover, "pin_hover", "needs bounded_mean: true (the pinned actor squashes its mean)"
-        )
-        check(
-            self.bounded_mean or not self.critic_observes_dynamics,
-            "critic_observes_dynamics",
-            "needs bounded_mean: true (quadcurr's policy splits what actor and critic see)",
         )
         check(
             self.batch_size <= self.n_envs * self.n_steps,
@@ -80,7 +72,6 @@ class PPOSettings:
             "activation": self.activation,
             "bounded_mean": self.bounded_mean,
             "pin_hover": self.pin_hover,
-            "critic_observes_dynamics": self.critic_observes_dynamics,
         }
 
     def network_differences(self, saved: Mapping[str, object]) -> list[str]:

@@ -172,16 +172,7 @@ class StageRun:
         if resume is not None:  # the record as it stood at the checkpoint (progress.json may be a save behind)
             record.take(StageProgress.from_dict(resume.record))
         domain, dynamics = self._training_starts()
-        env = QuadVecEnv(
-            stage.ppo.n_envs,
-            self.plan.vehicle,
-            self.plan.sim,
-            self._training_task(),
-            domain,
-            seed,
-            dynamics,
-            stage.ppo.critic_observes_dynamics,
-        )
+        env = QuadVecEnv(stage.ppo.n_envs, self.plan.vehicle, self.plan.sim, self._training_task(), domain, seed, dynamics)
         self.env = env
         if resume is not None:  # resuming this attempt where its checkpoint stands
             self.model = load_ppo(self.stage_dir / CHECKPOINT, env, stage.ppo, seed, stage.task.observation)

@@ -14,7 +14,7 @@ from quadcurr.controllers.learned import saved_observation
 from quadcurr.errors import PolicyLoadError
 from quadcurr.task.observation import ObservationSettings
 
-ACTOR_FIRST_LAYER, CRITIC_FIRST_LAYER = "mlp_extractor.policy_net.0.weight", "mlp_extractor.value_net.0.weight"
+FIRST_LAYERS = ("mlp_extractor.policy_net.0.weight", "mlp_extractor.value_net.0.weight")
 
 
 def added_columns(saved: ObservationSettings, wanted: ObservationSettings) -> np.ndarray | None:
@@ -48,31 +48,23 @@ def observed_columns(path: Path, policy_header: dict[str, Any], observation: Obs
 
 
 def widen(
-    policy_state: dict[str, Any],
-    optimizer_state: dict[str, Any],
-    parameter_names: list[str],
-    columns: np.ndarray,
-    width: int,
-    critic_only: int = 0,
+    policy_state: dict[str, Any], optimizer_state: dict[str, Any], parameter_names: list[str], columns: np.ndarray, width: int
 ) -> None:
     """Give the first layers and their Adam moments ``width`` inputs, the saved ones at
     ``columns`` and zeros elsewhere, in place. ``parameter_names``: the policy's parameters in
-    the optimizer's order (``named_parameters``). ``critic_only``: how many inputs the critic
-    sees after the observation (an informed critic's); they stay its last ones."""
+    the optimizer's order (``named_parameters``)."""
     import torch
 
-    def wider(tensor: torch.Tensor, index: torch.Tensor, out_width: int) -> torch.Tensor:
-        out = torch.zeros((tensor.shape[0], out_width), dtype=tensor.dtype)
+    index = torch.as_tensor(columns)
+
+    def wider(tensor: torch.Tensor) -> torch.Tensor:
+        out = torch.zeros((tensor.shape[0], width), dtype=tensor.dtype)
         out[:, index] = tensor
         return out
 
-    told = np.arange(width, width + critic_only)
-    for name, index, out_width in (
-        (ACTOR_FIRST_LAYER, torch.as_tensor(columns), width),
-        (CRITIC_FIRST_LAYER, torch.as_tensor(np.concatenate([columns, told])), width + critic_only),
-    ):
-        policy_state[name] = wider(policy_state[name], index, out_width)
+    for name in FIRST_LAYERS:
+        policy_state[name] = wider(policy_state[name])
         moments = optimizer_state["state"].get(parameter_names.index(name), {})
         for key in ("exp_avg", "exp_avg_sq"):
             if key in moments:
-                moments[key] = wider(moments[key], index, out_width)
+                moments[key] = wider(moments[key])

@@ -104,7 +104,6 @@ ppo:
   log_std_init: -1.4
   bounded_mean: true
   pin_hover: true
-  critic_observes_dynamics: false
   torch_threads: 1
 dynamics:
   name: nominal
