@@ -388,6 +388,31 @@ def test_the_integral_holds_outside_its_zone() -> None:
     np.testing.assert_allclose(obs[:, 12], [0.025, 0.0], atol=1e-7)
 
 
+def test_a_target_that_jumps_past_the_zone_clears_the_integral_and_a_nearby_one_does_not() -> None:
+    """The next waypoint starts a new approach with a fresh integral, as every training episode
+    did; a setpoint moved by less than the zone in a step (a slow trajectory) keeps it."""
+    zoned = ObservationSettings(kind="relative", integral_gain=1.0, integral_limit=1.0, integral_zone=0.1)
+    memory = PolicyMemory(zoned, 3, dt=0.5)
+    states = np.zeros((3, 12))
+    states[:, 2], states[:, 0] = 1.0, 0.05  # 5 cm off in x: inside the zone
+    target = np.tile([0.0, 0.0, 1.0, 0.0], (3, 1))
+    for _ in range(2):
+        memory.observe(states, target)
+    np.testing.assert_allclose(memory.integral[:, 0], 0.05)  # 2 steps × 0.05 m × 0.5 s
+    moved = target.copy()
+    moved[1, 0] = 0.09  # less than the zone: kept
+    moved[2, 0] = 1.5  # past it: cleared, and the drone is now far outside the new zone
+    memory.observe(states, moved)
+    np.testing.assert_allclose(memory.integral[:, 0], [0.075, 0.05 - 0.04 * 0.5, 0.0])
+    unzoned = PolicyMemory(ObservationSettings(kind="relative", integral_gain=1.0, integral_limit=1.0), 1, dt=0.5)
+    unzoned.observe(states[:1], target[:1])
+    unzoned.observe(states[:1], moved[2:])  # without a zone it integrates everywhere and unwinds itself
+    np.testing.assert_allclose(unzoned.integral[0, 0], 0.025 + 0.5 * (0.05 - 1.5))
+    memory.reset()
+    memory.observe(states, moved)  # a reset forgets the last target: nothing to clear
+    np.testing.assert_allclose(memory.integral[:, 0], [0.025, -0.04 * 0.5, 0.0])
+
+
 def test_trainings_final_evaluation_under_mismatch_draws_its_held_out_ranges(composer) -> None:
     plan = load_plan(composer("train", ["scenario@evaluation.scenario=mismatch"]))
     assert plan.evaluation is not None and plan.evaluation.dynamics is not None

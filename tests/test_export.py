@@ -155,7 +155,7 @@ def test_onnx_file_names_its_inputs_and_states_its_contract(tmp_path: Path, vehi
     assert [i.name for i in model.graph.input] == ["state", "target", "memory"]
     assert [o.name for o in model.graph.output] == ["rpm", "memory_out"]
     meta = {p.key: p.value for p in model.metadata_props}
-    assert meta["control_hz"] == "30" and "front-right" in meta["motor_order"] and "18 floats" in meta["memory"]
+    assert meta["control_hz"] == "30" and "front-right" in meta["motor_order"] and "22 floats" in meta["memory"]
     assert manifest["parity"]["inputs"] == 10_000 and manifest["parity"]["max_relative_rpm_error"] < 1e-4
     multiply_adds = sum(w.size for w in policy.weights)  # 24·32 + 32·32 + 32·4: heading 13, integral 4, action 4, disturbance 3
     assert json.loads((tmp_path / "out" / "export.json").read_text())["contract"]["multiply_adds"] == multiply_adds == 1920

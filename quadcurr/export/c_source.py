@@ -50,6 +50,8 @@ _HEADER = """\
 /* What the controller carries from one step to the next (zeros after a reset). */
 typedef struct {{
   float integral[4];        /* x, y, z (world), yaw error, integrated */
+  float integrated_for[3];  /* the target position of the last step (m, world), */
+  float integrating;        /* 1 once a step has been taken since the reset */
   float previous_action[4 * QUADCURR_POLICY_ACTION_HISTORY]; /* the last actions in [-1, 1], the newest first */
   float disturbance[3];     /* the disturbance observer: its estimate (m/s^2, world), */
   float previous_velocity[3];     /* the velocity it last saw, */
@@ -296,6 +298,12 @@ void quadcurr_policy_step(quadcurr_policy_state_t *memory, const float state[12]
     const float integrand[4] = {{error[0], error[1], error[2], yaw_error}};
 #if ZONE
     const float inside = length < INTEGRAL_ZONE ? 1.0f : 0.0f; /* far away the integral holds */
+    float jump = 0.0f;
+    for (int i = 0; i < 3; ++i) jump += (goal[i] - memory->integrated_for[i]) * (goal[i] - memory->integrated_for[i]);
+    if (memory->integrating > 0.5f && sqrtf(jump) > INTEGRAL_ZONE) /* a new target: a new approach */
+      for (int i = 0; i < 4; ++i) memory->integral[i] = 0.0f;
+    for (int i = 0; i < 3; ++i) memory->integrated_for[i] = goal[i];
+    memory->integrating = 1.0f;
 #else
     const float inside = 1.0f;
 #endif

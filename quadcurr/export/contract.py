@@ -22,6 +22,10 @@ TARGET_LAYOUT = "x y z (m, world), yaw (rad)"
 MOTOR_ORDER = "0 front-right (M1), 1 back-right (M2), 2 back-left (M3), 3 front-left (M4); x forward, y left"
 MEMORY_PARTS = {  # name: (floats, what they are), in the order they are kept
     "integral": (4, "integral of x y z (world) and yaw error"),
+    "integral_target": (
+        4,
+        "the target position of the last step (3, m, world; a jump past the integral zone clears the integral), started flag",
+    ),
     "previous_action": (4, "the last actions, the newest first"),  # 4 floats per action kept
     "disturbance": (10, "disturbance estimate (3, world), previous velocity (3), expected acceleration (3), stepped flag"),
     "observers": (
@@ -168,6 +172,7 @@ def contract_for(policy: LearnedPolicy, vehicle: Vehicle, control_hz: int) -> Ex
     observation = header.observation
     used = {
         "integral": observation.integral_gain > 0,
+        "integral_target": observation.integral_gain > 0 and observation.integral_zone is not None,
         "previous_action": observation.previous_action,
         "disturbance": observation.disturbance_tau is not None,
         "observers": observers is not None,

@@ -154,7 +154,17 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
             integrand = g.op("Mul", integrand, inside)
         step = g.op("Mul", integrand, g.const(1.0 / contract.control_hz))
         limit = settings.integral_limit
-        integral = g.op("Clip", g.op("Add", g.columns("memory", 0, 4), step), g.const(-limit), g.const(limit))
+        held = g.columns("memory", 0, 4)
+        if "integral_target" in contract.memory:  # a target that jumped past the zone clears it
+            base = offsets["integral_target"]
+            last, started = g.columns("memory", base, base + 3), g.columns("memory", base + 3, base + 4)
+            position = g.columns(goal, 0, 3)
+            beyond = g.op("Greater", g.norm(g.op("Sub", position, last)), g.const(settings.integral_zone))
+            jumped = g.op("Mul", g.op("Cast", beyond, to=TensorProto.FLOAT), started)
+            held = g.op("Mul", held, g.op("Sub", g.const(1.0), jumped))
+            ones = g.op("Add", g.op("Mul", started, g.const(0.0)), g.const(1.0))
+            memory_out["integral_target"] = g.op("Concat", position, ones, axis=1)
+        integral = g.op("Clip", g.op("Add", held, step), g.const(-limit), g.const(limit))
         memory_out["integral"] = integral
         if settings.kind == "heading":  # integrated in the world frame, observed in the heading frame
             integral = g.op("Concat", g.heading(g.columns(integral, 0, 3), cos, sin), g.columns(integral, 3, 4), axis=1)

@@ -19,7 +19,7 @@ from quadcurr.export.c_source import render_c
 from quadcurr.export.compiled import CompiledPolicy, compile_library
 from quadcurr.export.contract import contract_for
 from quadcurr.export.onnx_model import OnnxController, build_onnx
-from quadcurr.export.parity import max_relative_error, random_inputs, relative_rpm_error
+from quadcurr.export.parity import max_relative_error, random_flight, relative_rpm_error
 from quadcurr.provenance import git_commit
 from quadcurr.vehicle import Vehicle
 
@@ -106,7 +106,7 @@ def _on_the_mcu(policy: LearnedPolicy, export_dir: Path, work: Path, seed: int) 
     if toolchain is None:
         return None
     build = mcu.build_image(export_dir, work, toolchain)
-    states, targets = random_inputs(np.random.default_rng(seed), MCU_STEPS)
+    states, targets = random_flight(np.random.default_rng(seed), MCU_STEPS)
     program = mcu.Program()
     for state, target in zip(states, targets, strict=True):
         program.step(state, target)  # memory carried from step to step

@@ -20,7 +20,10 @@ same code in training and in the deployed controller, reset at every episode:
   yaw error, I ← clip(I + e·dt, ±``integral_limit``) per axis (position in the world frame,
   observed in the heading frame for ``heading``), observed as gain · I: the policy's
   integral action, for thrust, weight and force offsets and for a yaw torque imbalance. With
-  ``integral_zone`` it integrates only while the position error is below it (else holds);
+  ``integral_zone`` it integrates only while the position error is below it (else holds), and
+  a target that jumps farther than the zone in one step (the next waypoint) clears it: every
+  training episode approached its target with a fresh integral, and one gathered for the
+  last target would be held outside the new zone and keep the drone off it;
 - ``action_history`` = k > 0 appends the last k actions, the newest first (zeros after a
   reset): with k = 1 the action of the step before, what a policy needs to act through motor
   lag and latency; more, what is still on its way through a lag of several control steps
@@ -171,6 +174,7 @@ class PolicyMemory:
             raise ValueError("a disturbance observer needs the lift model")
         self.settings, self.dt, self.lift = settings, dt, lift
         self.integral = np.zeros((n, 4))  # x, y, z (world), yaw
+        self.integrated_for = np.full((n, 3), np.nan)  # the target position of the last step; NaN: none since the reset
         # the last actions, the newest first; the last one kept even unobserved (the reward's action change)
         self.actions = np.zeros((n, 4 * max(1, settings.action_history)))
         self.disturbance = np.zeros((n, 3))  # m/s², world frame
@@ -182,6 +186,7 @@ class PolicyMemory:
 
     def reset(self, indices: np.ndarray | slice = slice(None)) -> None:
         self.integral[indices] = 0.0
+        self.integrated_for[indices] = np.nan
         self.actions[indices] = 0.0
         self.disturbance[indices] = 0.0
         self.expected_acceleration[indices] = np.nan
@@ -202,6 +207,7 @@ class PolicyMemory:
             error = np.column_stack([position_error, wrap_angle(yaw - targets[:, 3])])
             if s.integral_zone is not None:  # far away the integral holds: no wind-up on the way in
                 error *= np.linalg.norm(position_error, axis=1, keepdims=True) < s.integral_zone
+                self._clear_on_a_new_target(targets[:, :3], indices)
             self.integral[indices] = np.clip(self.integral[indices] + error * self.dt, -s.integral_limit, s.integral_limit)
             integral = self.integral[indices].copy()
             if s.kind == "heading":
@@ -236,6 +242,15 @@ class PolicyMemory:
         states = states.copy()
         states[:, EULER] = filtered
         return states
+
+    def _clear_on_a_new_target(self, target_position: np.ndarray, indices: np.ndarray | slice) -> None:
+        """Clear the integral of drones whose target moved farther than the zone since the last
+        step (never in training, where a target holds for its episode)."""
+        jumped = np.linalg.norm(target_position - self.integrated_for[indices], axis=1) > self.settings.integral_zone
+        integral = self.integral[indices]
+        integral[jumped] = 0.0
+        self.integral[indices] = integral
+        self.integrated_for[indices] = target_position
 
     def _observe_disturbance(self, states: np.ndarray, indices: np.ndarray | slice) -> np.ndarray:
         """Update the estimate of drones ``indices`` with the step that led to ``states``."""
