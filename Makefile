@@ -13,8 +13,10 @@ $(STAMP): pyproject.toml
 
 install: $(STAMP)
 
+# the real-Crazyflie training (vehicle=cf21, curriculum=crazyflie); the paper's reproduction
+# on its cf2x is `quadcurr train` alone
 train: $(STAMP)
-	$(BIN)/quadcurr train curriculum=three_stage
+	$(BIN)/quadcurr train experiment=crazyflie
 
 # the default tests, a file per worker process (module fixtures are built once); the 15
 # slowest listed at the end, to see where the suite's minutes go
@@ -56,9 +58,10 @@ format: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/quadcurr bench out=runs/bench.json
 
-# RUN=<finished train run dir>: make its final policy the one shipped in quadcurr/pretrained/
+# RUN=<finished train run dir> NAME=crazyflie|paper: make its final policy load_policy(NAME),
+# shipped in quadcurr/pretrained/NAME/
 ship-policy: $(STAMP)
-	@test -n "$(RUN)" || { echo "usage: make ship-policy RUN=runs/train/<run dir> [NAME=crazyflie]"; exit 2; }
+	@test -n "$(RUN)" -a -n "$(NAME)" || { echo "usage: make ship-policy RUN=runs/train/<run dir> NAME=crazyflie|paper"; exit 2; }
 	$(BIN)/python -m quadcurr.pretrained.ship $(RUN) $(NAME)
 
 clean:

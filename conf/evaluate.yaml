@@ -7,8 +7,8 @@ defaults:
   - controller: ppo
   - _self_
 
-policy: null          # policy.npz, a stage checkpoint .zip or a train run dir; null: the shipped one (cf2x);
-                      # crazyflie: the shipped real-Crazyflie one (cf21)
+policy: null          # policy.npz, a stage checkpoint .zip or a train run dir; null or crazyflie: the shipped
+                      # real-Crazyflie one (cf21); paper: the paper's reproduction (cf2x)
 observers: null       # {} or settings (lift_tau, torque_tau, motor_tau, ...): a motor correction after a learned
                       # policy trained without one (quadcurr/task/observers.py); export takes the same key
 sim:

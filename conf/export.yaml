@@ -6,8 +6,8 @@ defaults:
   - override hydra/job_logging: disabled
   - override hydra/hydra_logging: disabled
 
-policy: null                # policy.npz, a stage checkpoint .zip or a train run dir; null: the shipped one (cf2x);
-                            # crazyflie: the shipped real-Crazyflie one (cf21)
+policy: null                # policy.npz, a stage checkpoint .zip or a train run dir; null or crazyflie: the shipped
+                            # real-Crazyflie one (cf21); paper: the paper's reproduction (cf2x)
 observers: null             # {} or settings, as evaluate's observers=: export the policy with that motor
                             # correction after it (for a policy trained without task.action.observers)
 format: c                   # c (quadcurr_policy.h/.c for the firmware) | onnx

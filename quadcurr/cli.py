@@ -11,8 +11,8 @@ import sys
 
 COMMANDS = {
     "train": "train a curriculum: quadcurr train curriculum=three_stage",
-    "evaluate": "score a controller: quadcurr evaluate [policy=RUN_DIR|crazyflie] [scenario=robust|inspection|disturbance|mismatch]",
-    "export": "the controller as C for the Crazyflie or ONNX: quadcurr export [policy=RUN_DIR|crazyflie] format=c|onnx [out=DIR]",
+    "evaluate": "score a controller: quadcurr evaluate [policy=RUN_DIR|crazyflie|paper] [scenario=robust|inspection|disturbance|mismatch]",
+    "export": "the controller as C for the Crazyflie or ONNX: quadcurr export [policy=RUN_DIR|crazyflie|paper] format=c|onnx [out=DIR]",
     "frontier": "success against the vehicles' spread per controller and rate: quadcurr frontier [policy=RUN_DIR] [scenario.trials=N]",
     "compare": "Table II and ECR curves over seeds from MLflow: quadcurr compare [sweep=NAME]",
     "bench": "simulator throughput and backend agreement as JSON: quadcurr bench [out=FILE]",

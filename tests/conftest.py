@@ -59,7 +59,7 @@ def _synthetic_policy(
     has: both observation kinds, integral (with a limit small enough to saturate), previous
     actions (one or a history), disturbance observer and attitude filter (low-pass or complementary), both activations, bounded or clipped
     means. Weights are large enough that actions reach their limits."""
-    shipped = load_policy()
+    shipped = load_policy("paper")
     observation = ObservationSettings(
         kind=kind,
         clip_position=0.3,

@@ -104,10 +104,10 @@ def test_cli_reports_bad_config_in_one_line_and_exits_2() -> None:
     assert result.stdout == ""
 
 
-@pytest.mark.parametrize("folder", ["", "crazyflie"])
+@pytest.mark.parametrize("folder", ["crazyflie", "paper"])
 def test_each_shipped_policy_was_trained_by_todays_config(composer, folder: str) -> None:
-    """`quadcurr train` with the overrides its provenance records (the paper's: `make train`'s
-    default, seed 0) composes the very config each shipped policy was trained with, and that
+    """`quadcurr train` with the overrides its provenance records (the paper's: `quadcurr
+    train`'s default, seed 0) composes the very config each shipped policy was trained with, and that
     config validates: the shipped files cannot drift from the code."""
     import json
     from pathlib import Path

@@ -97,7 +97,7 @@ def test_load_policy_imports_only_numpy() -> None:
 
 
 def test_the_shipped_policy_names_its_vehicle_and_converts_rpm_to_thrust() -> None:
-    policy = load_policy()
+    policy = load_policy("paper")
     cf2x = load_vehicle("cf2x")
     assert policy.vehicle == cf2x and policy.flies_at(1 / 30) and not policy.flies_at(1 / 120)
     assert policy.thrust(np.full(4, cf2x.hover_rpm)) == pytest.approx(np.full(4, cf2x.weight_per_motor), rel=1e-9)
@@ -221,7 +221,7 @@ def test_observers_let_the_nominal_policy_hold_thrust_and_weight_offsets(compose
         mismatch = draw_mismatch(load_dynamics(composer("evaluate", [corner]).dynamics, "dynamics"), 20, 0, 240, load_vehicle())
         success = {}
         for observed in (False, True):
-            policy = load_policy()
+            policy = load_policy("paper")
             controller = policy.with_correction(ObserverSettings(), vehicle, settings.dt) if observed else policy
             flights = fly(make_simulator(vehicle, settings, 20), controller, starts, targets, 240, mismatch=mismatch)
             success[observed] = trial_metrics(flights.t, flights.states, flights.targets)["success"].mean()
@@ -229,7 +229,7 @@ def test_observers_let_the_nominal_policy_hold_thrust_and_weight_offsets(compose
 
 
 def test_a_correction_goes_on_a_policy_once_and_at_its_own_rate(vehicle, synthetic_policy) -> None:
-    corrected = load_policy().with_correction(ObserverSettings(), vehicle, 1 / 30)
+    corrected = load_policy("paper").with_correction(ObserverSettings(), vehicle, 1 / 30)
     assert corrected.name == "ppo_observed" and corrected.header.vehicle == vehicle
     with pytest.raises(PolicyLoadError, match="corrects its RPMs itself"):
         corrected.with_correction(ObserverSettings(), vehicle, 1 / 30)

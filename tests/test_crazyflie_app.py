@@ -90,7 +90,7 @@ class AppController:
 
 @pytest.fixture
 def app(vehicle, tmp_path: Path) -> ctypes.CDLL:
-    return build_app(load_policy(), vehicle, tmp_path)
+    return build_app(load_policy("paper"), vehicle, tmp_path)
 
 
 def random_flight_state(rng: np.random.Generator) -> np.ndarray:
@@ -156,7 +156,7 @@ def test_the_app_flies_like_the_policy(app, vehicle) -> None:
     target = np.array([[0.0, 0.0, 1.0, -2.5]])  # a yaw across the ±π seam from the start
     steps = 5 * CONTROL_HZ
     ours = fly(make_simulator(vehicle, settings, 1), AppController(app, vehicle), starts, target, steps)
-    reference = fly(make_simulator(vehicle, settings, 1), load_policy(), starts, target, steps)
+    reference = fly(make_simulator(vehicle, settings, 1), load_policy("paper"), starts, target, steps)
     assert np.max(np.abs(ours.states[0, :, :3] - reference.states[0, :, :3])) < 1e-3
     final = ours.states[0, -1]
     assert np.linalg.norm(final[:3] - target[0, :3]) < 0.025 and abs(wrap_angle(final[5] - target[0, 3])) < np.radians(2)
@@ -166,7 +166,7 @@ def test_the_app_with_a_motor_correction_flies_like_the_observed_policy_on_weak_
     """An export with the observers' correction (``quadcurr export observers=...``) holds
     10 % less thrust on the vehicle as the policy it came from does."""
     settings = SimSettings(backend="vector")
-    corrected = load_policy().with_correction(ObserverSettings(horizontal_stiffness=8.0), vehicle, 1 / CONTROL_HZ)
+    corrected = load_policy("paper").with_correction(ObserverSettings(horizontal_stiffness=8.0), vehicle, 1 / CONTROL_HZ)
     app = build_app(corrected, vehicle, tmp_path)
     starts = np.array([[0.8, -0.6, 1.5, 0.2, -0.15, 2.0, 0.5, -0.3, 0.2, 1.0, -1.0, 0.5]])
     target = np.array([[0.0, 0.0, 1.0, -2.5]])
@@ -202,7 +202,7 @@ def test_the_app_drives_the_firmwares_own_power_distribution(vehicle, tmp_path: 
     (tmp_path / "autoconf.h").write_text(
         "#define CONFIG_PLATFORM_CF2 1\n#define CONFIG_CRAZYFLIE_21_PLUS 1\n#define CONFIG_ENABLE_THRUST_BAT_COMPENSATED 1\n#define CONFIG_CONTROLLER_OOT 1\n"
     )
-    policy = load_policy()
+    policy = load_policy("paper")
     sources = app_sources(policy, vehicle, tmp_path, "firmware_shim.c")
     includes = [f"-I{base / d}" for d in FIRMWARE_INCLUDES] + [
         f"-I{tmp_path}",

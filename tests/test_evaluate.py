@@ -158,19 +158,17 @@ def test_pid_recovers_from_pushes(vehicle) -> None:
     assert rows["success"].all() and (rows["settling_time_s"] > 0).all()
 
 
-@pytest.mark.parametrize("name", ["shipped", "crazyflie"])
-def test_each_shipped_policy_reproduces_its_own_metrics(tmp_path: Path, name: str) -> None:
-    """No policy=: the paper's, on cf2x; policy=crazyflie: the real-Crazyflie one, on its cf21."""
-    from quadcurr.controllers.loading import SHIPPED_BY_NAME, SHIPPED_POLICY
+@pytest.mark.parametrize(("chosen", "name", "vehicle"), [(None, "crazyflie", "cf21"), ("paper", "paper", "cf2x")])
+def test_each_shipped_policy_reproduces_its_own_metrics(tmp_path: Path, chosen: str | None, name: str, vehicle: str) -> None:
+    """No policy=: the real-Crazyflie one, on its cf21; policy=paper: the paper's, on cf2x."""
+    from quadcurr.controllers.loading import SHIPPED_BY_NAME
 
-    folder = SHIPPED_POLICY.parent if name == "shipped" else SHIPPED_BY_NAME[name].parent
-    shipped = json.loads((folder / "metrics.json").read_text())
-    chosen = [] if name == "shipped" else [f"policy={name}"]
-    result = evaluate(tmp_path, "scenario.trials=30", "seed=0", *chosen)
+    shipped = json.loads((SHIPPED_BY_NAME[name].parent / "metrics.json").read_text())
+    result = evaluate(tmp_path, "scenario.trials=30", "seed=0", *([f"policy={chosen}"] if chosen else []))
     assert result.returncode == 0, result.stderr
     fresh = json.loads((tmp_path / "out" / "metrics.json").read_text())
-    assert fresh["policy"] == name and fresh["backend"] == "pybullet"
-    assert fresh["vehicle"] == ("cf2x" if name == "shipped" else "cf21")
+    assert fresh["policy"] == (chosen or "shipped") and fresh["backend"] == "pybullet"
+    assert fresh["vehicle"] == vehicle
     assert fresh["overall"] == pytest.approx(shipped["overall"])
     for region, summary in shipped["regions"].items():
         assert fresh["regions"][region] == pytest.approx(summary)
@@ -196,7 +194,7 @@ def test_observers_are_not_put_around_a_policy_that_has_its_own(tmp_path: Path, 
     from quadcurr.controllers.learned import LearnedPolicy
     from quadcurr.task.observers import ObserverSettings
 
-    shipped = load_policy()
+    shipped = load_policy("paper")
     action = dataclasses.replace(shipped.header.action, observers=ObserverSettings())
     header = dataclasses.replace(shipped.header, action=action, vehicle=vehicle, control_dt=1 / 30)
     LearnedPolicy(shipped.weights, shipped.biases, header).save(tmp_path / "policy.npz")
@@ -205,7 +203,7 @@ def test_observers_are_not_put_around_a_policy_that_has_its_own(tmp_path: Path, 
 
 
 def test_the_old_ppo_observed_controller_warns_and_flies_as_ppo_with_observers(tmp_path: Path) -> None:
-    common = ["scenario.trials=6", "sim.backend=vector", "dynamics=weak_motors", "vehicle=cf2x"]
+    common = ["scenario.trials=6", "sim.backend=vector", "dynamics=weak_motors", "policy=paper"]
     old = evaluate(tmp_path / "old", *common, "controller=ppo_observed", "controller.torque_tau=0.5")
     assert old.returncode == 0, old.stderr
     assert "FutureWarning: controller=ppo_observed is now controller=ppo observers=" in old.stderr

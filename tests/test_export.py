@@ -46,8 +46,10 @@ def with_correction(policy: LearnedPolicy, settings: ObserverSettings, vehicle: 
 
 
 POLICIES = {
-    "shipped": lambda make: load_policy(),
-    "shipped, corrected and shifted": lambda make: with_correction(load_policy(), ObserverSettings(horizontal_stiffness=8.0)),
+    "paper": lambda make: load_policy("paper"),
+    "paper, corrected and shifted": lambda make: with_correction(
+        load_policy("paper"), ObserverSettings(horizontal_stiffness=8.0)
+    ),
     "heading+memory, lift only, instant motors": lambda make: with_correction(
         make("heading", memory=True), ObserverSettings(torque_tau=None, motor_tau=0.0)
     ),
@@ -120,7 +122,7 @@ def test_a_wrong_c_controller_is_caught_and_nothing_is_written(tmp_path: Path, v
 
     monkeypatch.setattr(writer, "render_c", wrong)
     with pytest.raises(ExportError, match="differs from the policy"):
-        export_policy(load_policy(), "shipped", vehicle, 30, "c", tmp_path / "out")
+        export_policy(load_policy("paper"), "shipped", vehicle, 30, "c", tmp_path / "out")
     assert not (tmp_path / "out").exists()
 
 
@@ -162,7 +164,7 @@ def test_onnx_file_names_its_inputs_and_states_its_contract(tmp_path: Path, vehi
 
 
 def test_an_existing_export_is_replaced_only_when_asked(tmp_path: Path, vehicle) -> None:
-    policy, out = load_policy(), tmp_path / "out"
+    policy, out = load_policy("paper"), tmp_path / "out"
     export_policy(policy, "shipped", vehicle, 30, "c", out, verify=False)
     with pytest.raises(ConfigError, match="overwrite=true"):
         export_policy(policy, "shipped", vehicle, 30, "onnx", out)
@@ -191,7 +193,7 @@ def cli(tmp_path: Path, command: str, *overrides: str) -> subprocess.CompletedPr
 
 def test_bad_policy_files_are_one_line(tmp_path: Path) -> None:
     (tmp_path / "corrupt.npz").write_bytes(b"not a zip")
-    shipped = load_policy()
+    shipped = load_policy("paper")
     wrong = tmp_path / "wrong.npz"
     LearnedPolicy(shipped.weights, shipped.biases, shipped.header).save(wrong)
     with np.load(wrong) as data:
@@ -208,7 +210,8 @@ def test_bad_policy_files_are_one_line(tmp_path: Path) -> None:
 
 
 def test_cli_exports_the_shipped_policy_and_evaluate_flies_it_trial_by_trial(tmp_path: Path) -> None:
-    """The round trip: the compiled C in closed loop gives the NumPy policy's results."""
+    """The round trip: the compiled C in closed loop gives the NumPy policy's results (the
+    default policy: integral, four past actions and the motor correction, on cf21)."""
     result = cli(tmp_path, "export", "format=c", "out=exported")
     assert result.returncode == 0, result.stderr
     shipped = load_policy()
@@ -240,10 +243,10 @@ def test_exported_controller_needs_an_export_directory(tmp_path: Path) -> None:
 
 def test_cli_exports_a_policy_with_a_motor_correction_and_it_flies_as_evaluate_observers(tmp_path: Path) -> None:
     """``observers=`` exports what ``evaluate observers=`` flies: with 10 % less thrust
-    (where the shipped policy alone meets the spec in no trial) the compiled C gives the same
+    (where the paper's policy alone meets the spec in no trial) the compiled C gives the same
     trials, and the manifest states the correction. 60 trials: 12 could not tell a policy at
-    90 % from one at 83 % (the shipped policy: 91–93 % over 60, 100 and 300 trials)."""
-    result = cli(tmp_path, "export", "format=c", "out=exported", "observers={horizontal_stiffness:8}")
+    90 % from one at 83 % (the paper's policy: 91–93 % over 60, 100 and 300 trials)."""
+    result = cli(tmp_path, "export", "policy=paper", "format=c", "out=exported", "observers={horizontal_stiffness:8}")
     assert result.returncode == 0, result.stderr
     manifest = json.loads((tmp_path / "exported" / "export.json").read_text())
     assert manifest["contract"]["observers"]["horizontal_stiffness"] == 8
@@ -251,7 +254,7 @@ def test_cli_exports_a_policy_with_a_motor_correction_and_it_flies_as_evaluate_o
     common = ["progress=false", "mlflow.enabled=false", "scenario.trials=60", "sim.backend=vector", "dynamics=weak_motors"]
     results = {}
     for name, overrides in {
-        "observed": ["observers={horizontal_stiffness: 8}"],
+        "observed": ["policy=paper", "observers={horizontal_stiffness: 8}"],
         "exported": ["controller=exported", "policy=exported"],
     }.items():
         run = cli(tmp_path, "evaluate", *common, f"hydra.run.dir={name}", *overrides)
@@ -264,7 +267,7 @@ def test_cli_exports_a_policy_with_a_motor_correction_and_it_flies_as_evaluate_o
 
 
 def test_a_correction_is_not_added_to_a_policy_that_has_one(tmp_path: Path) -> None:
-    corrected = load_policy().with_correction(ObserverSettings(), load_vehicle(), 1 / 30)
+    corrected = load_policy("paper").with_correction(ObserverSettings(), load_vehicle(), 1 / 30)
     corrected.save(tmp_path / "corrected.npz")
     result = cli(tmp_path, "export", "policy=corrected.npz", "observers={}", "out=x")
     assert (
@@ -274,7 +277,7 @@ def test_a_correction_is_not_added_to_a_policy_that_has_one(tmp_path: Path) -> N
 
 
 def test_a_correction_is_exported_only_for_the_vehicle_it_models(vehicle) -> None:
-    corrected = load_policy().with_correction(ObserverSettings(), vehicle, 1 / 30)
+    corrected = load_policy("paper").with_correction(ObserverSettings(), vehicle, 1 / 30)
     other = dataclasses.replace(vehicle, inertia=tuple(1.1 * i for i in vehicle.inertia))  # same hover RPM
     with pytest.raises(PolicyLoadError, match="models its own vehicle"):
         contract_for(corrected, other, 30)

@@ -51,7 +51,7 @@ def crazyflie_shaped_policy(seed: int = 0) -> LearnedPolicy:
     """The largest network a preset trains: curriculum=crazyflie's 64 × 64 actor on cf21 with
     its integral, four past actions and the lift and torque observers, random weights."""
     cf21 = load_vehicle("cf21")
-    shipped = load_policy()
+    shipped = load_policy("paper")
     observation = ObservationSettings(
         kind="heading",
         clip_position=1.0,
@@ -120,11 +120,11 @@ def replay(step, reset, states: np.ndarray, targets: np.ndarray) -> np.ndarray:
     return out
 
 
-@pytest.fixture(scope="module", params=["shipped", "crazyflie_shaped"])
+@pytest.fixture(scope="module", params=["paper", "crazyflie_shaped"])
 def on_mcu(request, toolchain, tmp_path_factory) -> dict:
     """One emulator run per policy: the random inputs (each after a reset), the edge inputs,
     then the closed-loop sequences; with the host build and load_policy beside it."""
-    policy = load_policy() if request.param == "shipped" else crazyflie_shaped_policy()
+    policy = load_policy("paper") if request.param == "paper" else crazyflie_shaped_policy()
     work = tmp_path_factory.mktemp(request.param)
     export = export_c(policy, work / "export")
     build = mcu.build_image(export, work / "mcu", toolchain, CONVERT)
@@ -195,7 +195,7 @@ def test_the_cost_on_the_mcu_is_measured_and_fits_the_stabilizer_tick(on_mcu, to
 
 
 def test_the_app_conversions_agree_with_the_host(toolchain, tmp_path: Path) -> None:
-    policy = load_policy()
+    policy = load_policy("paper")
     build = mcu.build_image(export_c(policy, tmp_path / "export"), tmp_path / "mcu", toolchain, CONVERT)
     app = build_app(policy, policy.vehicle, tmp_path / "host")
     rng = np.random.default_rng(3)
@@ -218,7 +218,7 @@ def test_the_app_conversions_agree_with_the_host(toolchain, tmp_path: Path) -> N
 def test_a_soft_float_build_and_a_wrong_sign_are_caught(toolchain, tmp_path: Path) -> None:
     """What the check must not let through: an image that does not use the FPU's calling
     convention, and a controller with one flipped sign."""
-    policy = load_policy()
+    policy = load_policy("paper")
     export = export_c(policy, tmp_path / "export")
     soft = [flag for flag in mcu.FIRMWARE_FLAGS if not flag.startswith(("-mfloat-abi", "-mfpu"))] + ["-mfloat-abi=soft"]
     soft_build = mcu.build_image(export, tmp_path / "soft", toolchain, flags=tuple(soft))
@@ -244,7 +244,7 @@ def test_a_soft_float_build_and_a_wrong_sign_are_caught(toolchain, tmp_path: Pat
 
 
 def test_export_writes_the_mcu_cost_and_refuses_one_that_does_not_fit(toolchain, tmp_path: Path) -> None:
-    policy = load_policy()
+    policy = load_policy("paper")
     manifest = export_policy(policy, "shipped", policy.vehicle, 30, "c", tmp_path / "fits")
     figures = manifest["mcu"]
     assert figures["flash_bytes"] > 0 and figures["step_us_at_168mhz"] > 0

@@ -131,7 +131,7 @@ def test_the_frontier_flies_every_point_and_skips_a_policy_off_its_rate(composer
     from quadcurr import load_policy
     from quadcurr.evaluation.frontier import frontier_figure, frontier_points, measure
 
-    policy = synthetic_policy(load_policy().header.observation.kind, memory=False)  # trained, says its header, at 30 Hz
+    policy = synthetic_policy(load_policy("paper").header.observation.kind, memory=False)  # trained, says its header, at 30 Hz
     policy.save(tmp_path / "policy.npz")
     overrides = [
         "scenario.trials=6",

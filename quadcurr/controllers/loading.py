@@ -5,9 +5,10 @@
   (``controllers/checkpoint.py``; nothing in the file is executed);
 - a stage folder — its ``policy.npz`` or ``final.zip``;
 - a training run directory — the final policy its ``summary.json`` names;
-- nothing — the policy shipped in the package (``make train``'s curriculum on ``cf2x``);
-- ``"crazyflie"`` — the real-Crazyflie policy shipped beside it (``experiment=crazyflie`` on
-  ``cf21``, ``quadcurr/pretrained/crazyflie/``).
+- nothing or ``"crazyflie"`` — the real-Crazyflie policy shipped in the package
+  (``make train``: ``experiment=crazyflie`` on ``cf21``, ``quadcurr/pretrained/crazyflie/``);
+- ``"paper"`` — the paper's reproduction shipped beside it (``quadcurr train``'s default,
+  ``three_stage`` on ``cf2x``, ``quadcurr/pretrained/paper/``).
 """
 
 from __future__ import annotations
@@ -23,8 +24,9 @@ from quadcurr.runfiles import FINAL, POLICY_FILE, PROGRESS_FILE, SUMMARY_FILE
 from quadcurr.task.settings import TaskSettings
 from quadcurr.vehicle import Vehicle
 
-SHIPPED_POLICY = Path(__file__).resolve().parent.parent / "pretrained" / POLICY_FILE
-SHIPPED_BY_NAME = {"crazyflie": SHIPPED_POLICY.parent / "crazyflie" / POLICY_FILE}  # what else ships, by name
+PRETRAINED = Path(__file__).resolve().parent.parent / "pretrained"
+SHIPPED_BY_NAME = {name: PRETRAINED / name / POLICY_FILE for name in ("crazyflie", "paper")}  # what ships, by name
+DEFAULT_POLICY = "crazyflie"  # what load_policy() gives
 
 
 def header_for(task: TaskSettings, vehicle: Vehicle, activation: str, bounded_mean: bool, control_dt: float) -> PolicyHeader:
@@ -59,7 +61,7 @@ def policy_from_state_dict(state_dict: dict[str, Any], header: PolicyHeader) -> 
 def load_policy(path: str | Path | None = None) -> LearnedPolicy:
     """The controller stored at ``path`` (see the module docstring for what it may be)."""
     if path is None or (isinstance(path, str) and path in SHIPPED_BY_NAME and not Path(path).exists()):
-        shipped = SHIPPED_POLICY if path is None else SHIPPED_BY_NAME[path]
+        shipped = SHIPPED_BY_NAME[DEFAULT_POLICY if path is None else path]
         if not shipped.exists():
             raise PolicyLoadError(f"no policy shipped at {shipped}")
         return LearnedPolicy.load(shipped)

@@ -1,2 +1,3 @@
-"""The policies shipped with quadcurr: ``load_policy()`` returns the paper's (``cf2x``),
-``load_policy("crazyflie")`` the real-Crazyflie one (README.md here says what each is)."""
+"""The policies shipped with quadcurr: ``load_policy()`` (or ``load_policy("crazyflie")``)
+returns the real-Crazyflie one (``cf21``), ``load_policy("paper")`` the paper's reproduction
+(``cf2x``); README.md here says what each is."""

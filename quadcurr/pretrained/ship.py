@@ -1,5 +1,5 @@
-"""``python -m quadcurr.pretrained.ship RUN_DIR``: make a finished training run's final policy
-the one shipped in the package, with what it takes to trust it: the resolved config,
+"""``python -m quadcurr.pretrained.ship RUN_DIR NAME``: make a finished training run's final
+policy the one shipped in the package as ``load_policy(NAME)``, with what it takes to trust it: the resolved config,
 ``summary.json``, provenance (seed, commit) and fresh robust evaluations on PyBullet
 (30 trials, as the paper, and 1000), flown with the run's own vehicle and simulator settings."""
 
@@ -15,7 +15,7 @@ from pathlib import Path
 from omegaconf import OmegaConf
 
 from quadcurr.config import load_environment
-from quadcurr.controllers.loading import SHIPPED_BY_NAME, SHIPPED_POLICY, load_policy
+from quadcurr.controllers.loading import SHIPPED_BY_NAME, load_policy
 from quadcurr.errors import ConfigError, PolicyLoadError
 from quadcurr.evaluation.evaluator import EvaluationRequest, score_evaluation
 from quadcurr.evaluation.scenarios import load_scenario
@@ -23,11 +23,10 @@ from quadcurr.provenance import git_commit
 from quadcurr.runfiles import COMMIT_FILE, CONFIG_FILE, POLICY_FILE, SUMMARY_FILE
 from quadcurr.tracking import TrackingSettings
 
-HERE = SHIPPED_POLICY.parent
 EVALUATIONS = {"metrics.json": 30, "metrics_1000.json": 1000}
 
 
-def ship(run_dir: Path, dest: Path = HERE, evaluations: dict[str, int] = EVALUATIONS) -> None:
+def ship(run_dir: Path, dest: Path, evaluations: dict[str, int] = EVALUATIONS) -> None:
     dest.mkdir(parents=True, exist_ok=True)
     shipped_at = git_commit()  # before this writes into the package, which would read as -dirty
     summary = json.loads((run_dir / SUMMARY_FILE).read_text())
@@ -87,9 +86,9 @@ def _read_commit(run_dir: Path) -> str | None:
 
 
 if __name__ == "__main__":
-    if len(sys.argv) not in (2, 3) or (len(sys.argv) == 3 and sys.argv[2] not in SHIPPED_BY_NAME):
-        raise SystemExit(f"usage: python -m quadcurr.pretrained.ship RUN_DIR [{'|'.join(SHIPPED_BY_NAME)}]")
+    if len(sys.argv) != 3 or sys.argv[2] not in SHIPPED_BY_NAME:
+        raise SystemExit(f"usage: python -m quadcurr.pretrained.ship RUN_DIR {'|'.join(SHIPPED_BY_NAME)}")
     try:
-        ship(Path(sys.argv[1]), HERE if len(sys.argv) == 2 else SHIPPED_BY_NAME[sys.argv[2]].parent)
+        ship(Path(sys.argv[1]), SHIPPED_BY_NAME[sys.argv[2]].parent)
     except (ConfigError, PolicyLoadError) as exc:
         raise SystemExit(f"ship: {exc}") from None
