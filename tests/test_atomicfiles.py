@@ -97,3 +97,30 @@ def test_the_next_write_replaces_a_temporary_a_kill_left() -> None:
         write_atomic(path, json.dumps({"stages": [1, 2]}))
         loads(path)
         assert [p.name for p in Path(folder).iterdir()] == ["progress.json"]
+
+
+@pytest.mark.parametrize("stop", [signal.SIGUSR2, signal.SIGTERM, signal.SIGINT])
+def test_a_stopping_signal_during_a_write_acts_once_the_file_is_complete(tmp_path: Path, stop: int) -> None:
+    """SLURM's warning (submitit exits from its handler), a preemption or Ctrl-C arriving while
+    a checkpoint zip is being written: the handler runs after the new file has replaced the old,
+    not inside the zip writer (whose close would turn its exception into a ValueError)."""
+
+    class Stopped(Exception):
+        pass
+
+    def handler(signum: int, frame: object) -> None:
+        raise Stopped
+
+    path = tmp_path / "checkpoint.zip"
+    previous = signal.signal(stop, handler)
+    try:
+        with pytest.raises(Stopped), replacing(path) as tmp, zipfile.ZipFile(tmp, "w") as archive:
+            with archive.open("data", "w") as handle:
+                os.kill(os.getpid(), stop)  # held until the block has written and replaced the file
+                handle.write(b"x" * 1000)
+            archive.writestr("more", "y")
+    finally:
+        signal.signal(stop, previous)
+    with zipfile.ZipFile(path) as archive:
+        assert archive.read("data") == b"x" * 1000 and archive.read("more") == b"y"
+    assert [p.name for p in tmp_path.iterdir()] == ["checkpoint.zip"]
