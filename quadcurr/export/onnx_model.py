@@ -61,6 +61,10 @@ class _Graph:
         """x[:, first:last]"""
         return self.op("Gather", x, self.const(list(range(first, last)), np.int64), axis=1)
 
+    def ones_like(self, x: str) -> str:
+        """Ones shaped like x (the batch comes only at run time): a memory flag set after a step."""
+        return self.op("Add", self.op("Mul", x, self.const(0.0)), self.const(1.0))
+
     def norm(self, x: str) -> str:
         return self.op("Sqrt", self.op("ReduceSum", self.op("Mul", x, x), self.const([1], np.int64), keepdims=1))
 
@@ -162,7 +166,7 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
             beyond = g.op("Greater", g.norm(g.op("Sub", position, last)), g.const(settings.integral_zone))
             jumped = g.op("Mul", g.op("Cast", beyond, to=TensorProto.FLOAT), started)
             held = g.op("Mul", held, g.op("Sub", g.const(1.0), jumped))
-            ones = g.op("Add", g.op("Mul", started, g.const(0.0)), g.const(1.0))
+            ones = g.ones_like(started)
             memory_out["integral_target"] = g.op("Concat", position, ones, axis=1)
         integral = g.op("Clip", g.op("Add", held, step), g.const(-limit), g.const(limit))
         memory_out["integral"] = integral
@@ -206,7 +210,7 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
         sum_square = g.op("ReduceSum", g.op("Mul", ratio, ratio), g.const([1], np.int64), keepdims=1)
         lift = g.op("Mul", sum_square, g.const(contract.gravity / 4))  # g · mean((rpm / hover)²)
         expected = g.op("Sub", g.op("Mul", lift, body_z), g.const([0.0, 0.0, contract.gravity]))
-        ones = g.op("Add", g.op("Mul", stepped, g.const(0.0)), g.const(1.0))
+        ones = g.ones_like(stepped)
         memory_out["disturbance"] = g.op("Concat", estimate, velocity, expected, ones, axis=1)
     if correction is not None:
         rpm, memory_out["observers"] = _correct(g, constants, correction, rpm, velocity)
@@ -242,7 +246,7 @@ def _filter_attitude(g: _Graph, base: int, tau: float, rates: bool, hz: float) -
     moved = g.op("Add", predicted, g.op("Mul", gain, g.wrap(g.op("Sub", measured, predicted))))
     filtered = g.wrap(g.op("Where", g.op("Greater", started, g.const(0.5)), moved, measured))
     seen = g.op("Concat", g.columns("state", 0, 3), filtered, g.columns("state", 6, 12), axis=1)
-    ones = g.op("Add", g.op("Mul", started, g.const(0.0)), g.const(1.0))
+    ones = g.ones_like(started)
     return seen, g.op("Concat", filtered, now, ones, axis=1)
 
 
@@ -336,7 +340,7 @@ def _correct(g: _Graph, c: CorrectionConstants, seen: dict[str, str], rpm: str, 
         modelled = g.op("Add", torques, g.op("Mul", lag, g.const(c.motor_decay)))
         torques = g.op("Add", torques, g.op("Mul", lag, g.const(c.motor_mean)))
     expected_angular = g.op("Mul", torques, g.const(1.0 / c.inertia))
-    ones = g.op("Add", g.op("Mul", seen["lift"], g.const(0.0)), g.const(1.0))
+    ones = g.ones_like(seen["lift"])
     out = seen | {
         "modelled": modelled,
         "velocity": velocity,
