@@ -52,12 +52,13 @@ def _synthetic_policy(
     bounded_mean: bool = True,
     seed: int = 0,
     action_history: int = 1,
+    rate_history: int = 0,
     attitude_filter_tau: float | None = None,
     attitude_filter_rates: bool = False,
 ) -> LearnedPolicy:
     """Random weights behind the shipped header, changed to exercise every branch the export
     has: both observation kinds, integral (with a limit small enough to saturate), previous
-    actions (one or a history), disturbance observer and attitude filter (low-pass or complementary), both activations, bounded or clipped
+    actions (one or a history), observed rates of the last steps, disturbance observer and attitude filter (low-pass or complementary), both activations, bounded or clipped
     means. Weights are large enough that actions reach their limits."""
     shipped = load_policy("paper")
     observation = ObservationSettings(
@@ -68,6 +69,7 @@ def _synthetic_policy(
         integral_limit=0.01,
         integral_zone=0.2,
         action_history=action_history if memory else 0,
+        rate_history=rate_history,
         disturbance_tau=0.2 if memory else None,
         attitude_filter_tau=attitude_filter_tau,
         attitude_filter_rates=attitude_filter_rates,

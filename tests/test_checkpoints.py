@@ -188,3 +188,15 @@ def test_a_longer_action_history_widens_in_after_the_newest_action() -> None:
     np.testing.assert_array_equal(columns, [*range(13), 13, 14, 15, 16, *range(25, 28)])  # state, newest, estimate
     with pytest.raises(ValueError, match="more of previous_action than the stage does"):
         added_columns(three, one)
+
+
+def test_a_rate_history_widens_in_as_new_columns_after_the_actions() -> None:
+    """A policy fine-tuned with the observed rates of its last steps keeps every saved input
+    where it was meant; the rates enter between the actions and the disturbance estimate."""
+    without = ObservationSettings(kind="heading", action_history=2, disturbance_tau=0.3)
+    with_rates = ObservationSettings(kind="heading", action_history=2, rate_history=3, disturbance_tau=0.3)
+    columns = added_columns(without, with_rates)
+    assert columns is not None
+    np.testing.assert_array_equal(columns, [*range(13 + 8), 30, 31, 32])  # state and actions, then the estimate
+    with pytest.raises(ValueError, match="more of previous_rates than the stage does"):
+        added_columns(with_rates, ObservationSettings(kind="heading", action_history=2, rate_history=1, disturbance_tau=0.3))

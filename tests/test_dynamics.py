@@ -206,6 +206,32 @@ def test_the_action_history_keeps_the_last_actions_newest_first_per_drone() -> N
     np.testing.assert_allclose(observed[0], np.repeat([0.4, 0.3, 0.2], 4), atol=1e-7)
 
 
+def test_the_rate_history_keeps_the_observed_rates_newest_first_per_drone() -> None:
+    """Each step appends the angular velocities the state part showed at the steps before
+    (heading frame: as rotated then), and this step's enter it only after: a drone at rest
+    after spinning sees its last rates, a reset one sees zeros."""
+    settings = ObservationSettings(kind="heading", action_history=1, rate_history=2)
+    memory = PolicyMemory(settings, 2, dt=0.1)
+    states, targets = np.zeros((2, 12)), np.zeros((2, 4))
+    states[1, 5] = np.pi / 2  # drone 1 faces +y: its world x rate is seen along the body's -y
+    assert settings.blocks[-1] == ("previous_rates", 6) and settings.dim == 13 + 4 + 6
+    for rate in (1.0, 2.0, 3.0):
+        states[:, 9] = rate
+        observed = memory.observe(states, targets)[:, -6:]
+    np.testing.assert_allclose(observed[0], [2.0, 0.0, 0.0, 1.0, 0.0, 0.0], atol=1e-6)  # the steps before, not this one
+    np.testing.assert_allclose(observed[1], [0.0, -2.0, 0.0, 0.0, -1.0, 0.0], atol=1e-6)
+    memory.reset(np.array([1]))
+    observed = memory.observe(states[1:], targets[1:], np.array([1]))[:, -6:]
+    np.testing.assert_array_equal(observed, 0.0)
+    np.testing.assert_allclose(memory.observe(states, targets)[1, -6:], [0.0, -3.0, 0.0, 0.0, 0.0, 0.0], atol=1e-6)
+
+
+def test_a_bad_rate_history_is_refused_by_key() -> None:
+    with pytest.raises(ConfigError, match="0 or more") as info:
+        build(ObservationSettings, {"kind": "relative", "rate_history": -2}, "task.observation")
+    assert info.value.key == "task.observation.rate_history"
+
+
 def test_a_bad_action_history_is_refused_by_key() -> None:
     with pytest.raises(ConfigError, match="0 or more") as info:
         build(ObservationSettings, {"kind": "relative", "action_history": -1}, "task.observation")

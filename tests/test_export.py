@@ -62,6 +62,10 @@ POLICIES = {
     "heading+memory": lambda make: make("heading", memory=True),
     "relative+memory, relu, clipped mean": lambda make: make("relative", True, "relu", bounded_mean=False),
     "heading+memory, three actions kept": lambda make: make("heading", memory=True, seed=3, action_history=3),
+    "heading+memory, three rates kept, corrected": lambda make: with_correction(
+        make("heading", memory=True, seed=7, action_history=2, rate_history=3), ObserverSettings(), vehicle="cf21"
+    ),
+    "relative, one rate kept and nothing else": lambda make: make("relative", memory=False, seed=8, rate_history=1),
     "relative, no memory": lambda make: make("relative", memory=False, seed=1),
     "heading+memory, attitude filtered, corrected": lambda make: with_correction(
         make("heading", memory=True, seed=4, attitude_filter_tau=0.1), ObserverSettings()

@@ -16,6 +16,7 @@ observation:
   integral_limit: 0.1     # m·s per axis, the integral's anti-windup bound
   integral_zone: null     # m: integrate only this close to the target; null: always
   action_history: 0       # append the last k actions, the newest first (for motor lag and latency)
+  rate_history: 0         # append the angular velocities observed at the last k steps, the newest first (how it answered)
   previous_action: null   # the old name (true: action_history 1); warns, goes in the next release
   disturbance_tau: null   # s: > 0 appends a disturbance observer's estimate (offsets, forces); null = off
   attitude_filter_tau: null  # s: > 0 filters the observed roll, pitch, yaw (estimate noise); null = as measured

@@ -15,6 +15,7 @@ import numpy as np
 
 from quadcurr.controllers.learned import LearnedPolicy
 from quadcurr.export.contract import CorrectionConstants, ExportContract, correction_constants
+from quadcurr.task.observation import OBS_DIMS
 from quadcurr.task.observers import low_pass_gain
 
 HEADER_NAME = "quadcurr_policy.h"
@@ -46,6 +47,7 @@ _HEADER = """\
 #define QUADCURR_POLICY_MULTIPLY_ADDS {multiply_adds}
 #define QUADCURR_POLICY_MOTOR_CORRECTION {observers} /* 1: RPM_MIN..RPM_MAX is all the motors can do */
 #define QUADCURR_POLICY_ACTION_HISTORY {action_history} /* actions kept in previous_action */
+#define QUADCURR_POLICY_RATE_HISTORY {rate_history} /* observed angular velocities kept in previous_rates */
 
 /* What the controller carries from one step to the next (zeros after a reset). */
 typedef struct {{
@@ -53,6 +55,7 @@ typedef struct {{
   float integrated_for[3];  /* the target position of the last step (m, world), */
   float integrating;        /* 1 once a step has been taken since the reset */
   float previous_action[4 * QUADCURR_POLICY_ACTION_HISTORY]; /* the last actions in [-1, 1], the newest first */
+  float previous_rates[3 * QUADCURR_POLICY_RATE_HISTORY]; /* the angular velocities observed at the last steps, the newest first */
   float disturbance[3];     /* the disturbance observer: its estimate (m/s^2, world), */
   float previous_velocity[3];     /* the velocity it last saw, */
   float expected_acceleration[3]; /* what the last RPMs should give on the model, */
@@ -106,6 +109,8 @@ _SOURCE = """\
 #define ZONE {zone} /* integrate only within INTEGRAL_ZONE of the target */
 #define INTEGRAL_ZONE {integral_zone} /* m */
 #define PREVIOUS_ACTION {previous_action}
+#define PREVIOUS_RATES {previous_rates}
+#define OBSERVED_RATES {observed_rates} /* where the observation holds the angular velocity */
 #define DISTURBANCE {disturbance}
 #define DISTURBANCE_GAIN {disturbance_gain} /* dt / tau */
 #define ATTITUDE_FILTER {attitude_filter}
@@ -323,6 +328,12 @@ void quadcurr_policy_step(quadcurr_policy_state_t *memory, const float state[12]
   for (int i = 0; i < 4 * QUADCURR_POLICY_ACTION_HISTORY; ++i) obs[n + i] = memory->previous_action[i];
   n += 4 * QUADCURR_POLICY_ACTION_HISTORY;
 #endif
+#if PREVIOUS_RATES /* the steps before this one; then this step's enter, the oldest drop */
+  for (int i = 0; i < 3 * QUADCURR_POLICY_RATE_HISTORY; ++i) obs[n + i] = memory->previous_rates[i];
+  n += 3 * QUADCURR_POLICY_RATE_HISTORY;
+  for (int i = 3 * QUADCURR_POLICY_RATE_HISTORY - 1; i >= 3; --i) memory->previous_rates[i] = memory->previous_rates[i - 3];
+  for (int i = 0; i < 3; ++i) memory->previous_rates[i] = obs[OBSERVED_RATES + i];
+#endif
 #if DISTURBANCE
   float body_z[3]; /* where this step's thrust will point, R = Rz(yaw) Ry(pitch) Rx(roll) */
   {{
@@ -496,6 +507,7 @@ def render_c(policy: LearnedPolicy, contract: ExportContract, version: str) -> d
         multiply_adds=contract.multiply_adds,
         observers=int(correction is not None),
         action_history=contract.action_history,
+        rate_history=contract.rate_history,
     )
     source_text = _SOURCE.format(
         version=version,
@@ -509,6 +521,8 @@ def render_c(policy: LearnedPolicy, contract: ExportContract, version: str) -> d
         zone=int(settings.integral_zone is not None),
         integral_zone=_float(settings.integral_zone or 0.0),
         previous_action=int(settings.previous_action),
+        previous_rates=int(settings.rate_history > 0),
+        observed_rates=OBS_DIMS[settings.kind] - 3,
         disturbance=int(settings.disturbance_tau is not None),
         disturbance_gain=_float(low_pass_gain(dt, settings.disturbance_tau) if settings.disturbance_tau else 0.0),
         attitude_filter=int(settings.attitude_filter_tau is not None),

@@ -27,6 +27,7 @@ MEMORY_PARTS = {  # name: (floats, what they are), in the order they are kept
         "the target position of the last step (3, m, world; a jump past the integral zone clears the integral), started flag",
     ),
     "previous_action": (4, "the last actions, the newest first"),  # 4 floats per action kept
+    "previous_rates": (3, "the angular velocities observed at the last steps (rad/s, as observed), the newest first"),
     "disturbance": (10, "disturbance estimate (3, world), previous velocity (3), expected acceleration (3), stepped flag"),
     "observers": (
         25,
@@ -109,15 +110,17 @@ class ExportContract:
     rising_from: float  # RPM: the curve's vertex, where its inverse starts (0 for a pure quadratic)
     memory: tuple[str, ...]  # the memory parts (MEMORY_PARTS), in order
     action_history: int  # how many actions the previous_action part keeps
+    rate_history: int  # how many observed angular velocities the previous_rates part keeps
     gravity: float | None  # m/s², for the disturbance observer's model
     weight_count: int
     multiply_adds: int
     observers: dict[str, Any] | None = None  # the motor correction's settings (ObserverSettings), if any
 
     def part_width(self, name: str) -> int:
-        """Floats of memory part ``name``: MEMORY_PARTS' width, times the actions kept for the
-        previous actions."""
-        return MEMORY_PARTS[name][0] * (self.action_history if name == "previous_action" else 1)
+        """Floats of memory part ``name``: MEMORY_PARTS' width, times the steps kept for the
+        previous actions and rates."""
+        kept = {"previous_action": self.action_history, "previous_rates": self.rate_history}.get(name, 1)
+        return MEMORY_PARTS[name][0] * kept
 
     @property
     def memory_width(self) -> int:
@@ -174,6 +177,7 @@ def contract_for(policy: LearnedPolicy, vehicle: Vehicle, control_hz: int) -> Ex
         "integral": observation.integral_gain > 0,
         "integral_target": observation.integral_gain > 0 and observation.integral_zone is not None,
         "previous_action": observation.previous_action,
+        "previous_rates": observation.rate_history > 0,
         "disturbance": observation.disturbance_tau is not None,
         "observers": observers is not None,
         "attitude_filter": observation.attitude_filter_tau is not None,
@@ -190,6 +194,7 @@ def contract_for(policy: LearnedPolicy, vehicle: Vehicle, control_hz: int) -> Ex
         rising_from=vehicle.thrust.rising_from,
         memory=memory,
         action_history=max(1, observation.action_history),  # the C memory struct keeps at least one (unused without)
+        rate_history=max(1, observation.rate_history),
         gravity=header.gravity,
         weight_count=sum(w.size + b.size for w, b in zip(policy.weights, policy.biases)),
         multiply_adds=sum(w.size for w in policy.weights),

@@ -151,6 +151,7 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
         ]
     else:
         parts = [scaled, roll_pitch, yaw_error, velocity, rates]
+    observed_rates = parts[-1]
     if "integral" in contract.memory:
         integrand = g.op("Concat", error, yaw_error, axis=1)
         if settings.integral_zone is not None:
@@ -178,6 +179,12 @@ def build_onnx(policy: LearnedPolicy, contract: ExportContract) -> onnx.ModelPro
             "memory", offsets["previous_action"], offsets["previous_action"] + contract.part_width("previous_action")
         )
         parts.append(actions)
+    if "previous_rates" in contract.memory:  # the steps before this one; this step's enter, the oldest drop
+        base, width = offsets["previous_rates"], contract.part_width("previous_rates")
+        history = g.columns("memory", base, base + width)
+        parts.append(history)
+        kept = [g.columns(history, 0, width - 3)] if width > 3 else []
+        memory_out["previous_rates"] = g.op("Concat", observed_rates, *kept, axis=1)
     if "disturbance" in contract.memory:
         base = offsets["disturbance"]
         estimate, previous_velocity = g.columns("memory", base, base + 3), g.columns("memory", base + 3, base + 6)

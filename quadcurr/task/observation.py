@@ -28,6 +28,11 @@ same code in training and in the deployed controller, reset at every episode:
   reset): with k = 1 the action of the step before, what a policy needs to act through motor
   lag and latency; more, what is still on its way through a lag of several control steps
   (slow motors, latency);
+- ``rate_history`` = k > 0 appends the angular velocity observed at each of the last k steps,
+  the newest first, as the state part showed it (zeros after a reset): with the actions beside
+  it, how the drone answered its last commands, from which a policy can tell a drone whose
+  commands arrive late or whose motors are slow from one that answers at once (what a
+  controller told the latency and the motors does with that knowledge);
 - ``disturbance_tau`` > 0 appends a disturbance observer's estimate: the measured acceleration
   (velocity change over the step) minus what the last action should have given on the model
   (its thrust along the body z axis, less gravity), low-passed with this time constant, in
@@ -73,6 +78,7 @@ class ObservationSettings:
     integral_limit: float = 0.1  # m·s per axis (anti-windup)
     integral_zone: float | None = None  # m: integrate only this close to the target (None: always)
     action_history: int = 0  # how many of the last actions it observes, the newest first (0: none)
+    rate_history: int = 0  # how many of the last observed angular velocities, the newest first (0: none)
     disturbance_tau: float | None = None  # s; None: no disturbance estimate in the observation
     attitude_filter_tau: float | None = None  # s; None: the attitude as measured
     attitude_filter_rates: bool = False  # the filter predicts with the observed angular velocity
@@ -90,6 +96,7 @@ class ObservationSettings:
             "predicts for the attitude filter: set attitude_filter_tau too",
         )
         check(self.action_history >= 0, "action_history", f"must be 0 or more, got {self.action_history}")
+        check(self.rate_history >= 0, "rate_history", f"must be 0 or more, got {self.rate_history}")
         check(
             self.kind != "paper" or not self.has_memory,
             "kind",
@@ -130,6 +137,8 @@ class ObservationSettings:
             parts.append(("integral", 4))
         if self.previous_action:
             parts.append(("previous_action", 4 * self.action_history))
+        if self.rate_history > 0:
+            parts.append(("previous_rates", 3 * self.rate_history))
         if self.disturbance_tau is not None:
             parts.append(("disturbance", 3))
         return tuple(parts)
@@ -144,6 +153,7 @@ class ObservationSettings:
         return (
             self.integral_gain > 0
             or self.previous_action
+            or self.rate_history > 0
             or self.disturbance_tau is not None
             or self.attitude_filter_tau is not None
         )
@@ -177,6 +187,7 @@ class PolicyMemory:
         self.integrated_for = np.full((n, 3), np.nan)  # the target position of the last step; NaN: none since the reset
         # the last actions, the newest first; the last one kept even unobserved (the reward's action change)
         self.actions = np.zeros((n, 4 * max(1, settings.action_history)))
+        self.rates = np.zeros((n, 3 * settings.rate_history))  # observed angular velocities, the newest first
         self.disturbance = np.zeros((n, 3))  # m/s², world frame
         self.previous_velocity = np.zeros((n, 3))
         self.expected_acceleration = np.full((n, 3), np.nan)  # NaN: no step taken since the reset
@@ -188,6 +199,7 @@ class PolicyMemory:
         self.integral[indices] = 0.0
         self.integrated_for[indices] = np.nan
         self.actions[indices] = 0.0
+        self.rates[indices] = 0.0
         self.disturbance[indices] = 0.0
         self.expected_acceleration[indices] = np.nan
         self.attitude[indices] = np.nan
@@ -215,6 +227,8 @@ class PolicyMemory:
             parts.append((s.integral_gain * integral).astype(np.float32))
         if s.previous_action:
             parts.append(self.actions[indices].astype(np.float32))
+        if s.rate_history > 0:
+            parts.append(self._shift_in_rates(obs[:, -3:], indices).astype(np.float32))
         if s.disturbance_tau is not None:
             parts.append(self._observe_disturbance(states, indices).astype(np.float32))
         return np.concatenate(parts, axis=1)
@@ -223,6 +237,13 @@ class PolicyMemory:
     def previous_action(self) -> np.ndarray:
         """(N, 4) the action each drone took at the step before (zeros after a reset)."""
         return self.actions[:, :4]
+
+    def _shift_in_rates(self, observed: np.ndarray, indices: np.ndarray | slice) -> np.ndarray:
+        """The rates drones ``indices`` observed at their last k steps; then this step's
+        (``observed``, the state part's last three columns) becomes the newest."""
+        before = self.rates[indices].copy()  # (a view for a slice)
+        self.rates[indices] = np.concatenate([observed, before[:, :-3]], axis=1)
+        return before
 
     def _filter_attitude(self, states: np.ndarray, indices: np.ndarray | slice) -> np.ndarray:
         """``states`` with the attitude of drones ``indices`` filtered (yaw across ±π)."""
