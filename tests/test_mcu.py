@@ -49,7 +49,7 @@ RANDOM_INPUTS, SEQUENCES, SEQUENCE_STEPS = 10_000, 100, 150
 
 def crazyflie_shaped_policy(seed: int = 0) -> LearnedPolicy:
     """The largest network a preset trains: curriculum=crazyflie's 64 × 64 actor on cf21 with
-    its integral, four past actions and the lift and torque observers, random weights."""
+    its integral, four past actions and rates and the lift and torque observers, random weights."""
     cf21 = load_vehicle("cf21")
     shipped = load_policy("paper")
     observation = ObservationSettings(
@@ -59,6 +59,7 @@ def crazyflie_shaped_policy(seed: int = 0) -> LearnedPolicy:
         integral_zone=0.1,
         integral_limit=0.3,
         action_history=4,
+        rate_history=4,
     )
     header = dataclasses.replace(
         shipped.header, observation=observation, hover_rpm=cf21.hover_rpm, max_rpm=cf21.max_rpm, control_dt=1 / 30, vehicle=cf21

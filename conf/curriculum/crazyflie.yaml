@@ -4,9 +4,12 @@
 # stock Crazyflie 2.1s (conf/dynamics/realistic.yaml) grows from the model to all of it. The
 # policy observes an integral of the position and yaw error and its last four actions;
 # disturbance observers correct its RPMs for the thrust and torque the model did not predict
-# (the drone's weight, battery, unequal motors). The last two stages' spec checks fly the model
-# and their set and hand on the policy whose worse set is best. 23–26 M samples, about 17 min on
-# two cores. Measured in docs/notes/crazyflie-2026-12-22.md.
+# (the drone's weight, battery, unequal motors). In the last two stages it also observes the
+# angular velocities of its last four steps: beside its actions, how the drone answered them
+# (late, on slow motors), which the drones of the realistic spread differ in; the model stages
+# learn without them (from the start they slowed Ω2). The last two stages' spec checks fly the
+# model and their set and hand on the policy whose worse set is best. 23–26 M samples, about
+# 17 min on two cores. Measured in docs/notes/crazyflie-2026-12-22.md and -12-24b.md.
 defaults:
   - /stage@stages.warmup: warmup_hover
   - /stage@stages.omega1: omega1_hover
@@ -41,6 +44,8 @@ stages:
       growing_out_of_bounds: truncate
     stop: {max_timesteps: 3_000_000}
   onboard:                  # latency and force need long: difficulty 0.6 from 0.8 M to 8.5 M, then 0.9
+    task:
+      observation: {rate_history: 4}
     autocurriculum:
       step: 0.1
       every: 100_000
@@ -49,6 +54,8 @@ stages:
       nominal_share: 0.2
     stop: {max_timesteps: 12_000_000}
   realistic:
+    task:
+      observation: {rate_history: 4}
     autocurriculum:
       step: 0.1
       every: 100_000
