@@ -60,6 +60,7 @@ task:
     integral_limit: 0.1
     integral_zone: null
     action_history: 0
+    rate_history: 0
     previous_action: null
     disturbance_tau: null
     attitude_filter_tau: null
@@ -250,7 +251,9 @@ curriculum:
         angular_velocity:
         - -1.0
         - 1.0
-      task: {}
+      task:
+        observation:
+          rate_history: 4
       stop:
         max_timesteps: 12000000
       dynamics:
@@ -379,7 +382,9 @@ curriculum:
         angular_velocity:
         - -1.0
         - 1.0
-      task: {}
+      task:
+        observation:
+          rate_history: 4
       stop:
         max_timesteps: 8000000
       dynamics:
@@ -560,7 +565,7 @@ evaluation:
   enabled: false
   backend: pybullet
   workers: 2
-seed: 3
+seed: 1
 resume: null
 init_from: null
 progress: false

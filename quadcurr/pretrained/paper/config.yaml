@@ -60,6 +60,7 @@ task:
     integral_limit: 0.1
     integral_zone: null
     action_history: 0
+    rate_history: 0
     previous_action: null
     disturbance_tau: null
     attitude_filter_tau: null
