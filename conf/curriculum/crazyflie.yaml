@@ -8,8 +8,8 @@
 # angular velocities of its last four steps: beside its actions, how the drone answered them
 # (late, on slow motors), which the drones of the realistic spread differ in; the model stages
 # learn without them (from the start they slowed Ω2). The last two stages' spec checks fly the
-# model and their set and hand on the policy whose worse set is best. 23–26 M samples, about
-# 17 min on two cores. Measured in docs/notes/crazyflie-2026-12-22.md and rate-history-2026-12-24.md.
+# model and their set and hand on the policy whose worse set is best. 23–29 M samples, about
+# 20 min on two cores. Measured in docs/notes/crazyflie-2026-12-22.md and rate-history-2026-12-24.md.
 defaults:
   - /stage@stages.warmup: warmup_hover
   - /stage@stages.omega1: omega1_hover
