@@ -386,7 +386,7 @@ curriculum:
         observation:
           rate_history: 4
       stop:
-        max_timesteps: 14000000
+        max_timesteps: 8000000
       dynamics:
         name: realistic
         mass_scale:
@@ -565,7 +565,7 @@ evaluation:
   enabled: false
   backend: pybullet
   workers: 2
-seed: 0
+seed: 1
 resume: null
 init_from: null
 progress: false
