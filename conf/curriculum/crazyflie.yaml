@@ -8,9 +8,8 @@
 # angular velocities of its last four steps: beside its actions, how the drone answered them
 # (late, on slow motors), which the drones of the realistic spread differ in; the model stages
 # learn without them (from the start they slowed Ω2). The last two stages' spec checks fly the
-# model and their set and hand on the policy whose worse set is best. The realistic stage's
-# 14 M give it 6–9 M samples at full difficulty (8 M gave 0.8–2.6 M). 29–32 M samples, about
-# 25 min on two cores. Measured in docs/notes/crazyflie-2026-12-22.md and rate-history-2026-12-24.md.
+# model and their set and hand on the policy whose worse set is best. 23–29 M samples, about
+# 20 min on two cores. Measured in docs/notes/crazyflie-2026-12-22.md and rate-history-2026-12-24.md.
 defaults:
   - /stage@stages.warmup: warmup_hover
   - /stage@stages.omega1: omega1_hover
@@ -63,4 +62,4 @@ stages:
       phases: []            # the whole Ω3 domain from the start; only the spread grows
     dynamics:
       nominal_share: 0.2
-    stop: {max_timesteps: 14_000_000}
+    stop: {max_timesteps: 8_000_000}
