@@ -8,8 +8,10 @@
 # angular velocities of its last four steps: beside its actions, how the drone answered them
 # (late, on slow motors), which the drones of the realistic spread differ in; the model stages
 # learn without them (from the start they slowed Ω2). The last two stages' spec checks fly the
-# model and their set and hand on the policy whose worse set is best. 23–29 M samples, about
-# 20 min on two cores. Measured in docs/notes/crazyflie-2026-12-22.md and rate-history-2026-12-24.md.
+# model and their set (the realistic stage also its weak-yaw corner, which a long stage
+# otherwise trades for the rest) and hand on the policy whose worst set is best; that stage
+# trains on yaw weaker than the spread's weakest. 29–32 M samples, 27–30 min with two runs sharing two cores.
+# Measured in docs/notes/crazyflie-2026-12-22.md, rate-history-2026-12-24.md, weak-yaw-2026-12-25.md.
 defaults:
   - /stage@stages.warmup: warmup_hover
   - /stage@stages.omega1: omega1_hover
@@ -23,6 +25,7 @@ defaults:
   - /dynamics@stages.realistic.dynamics: realistic
   - /dynamics@stages.realistic.check_dynamics.model: nominal
   - /dynamics@stages.realistic.check_dynamics.realistic: realistic
+  - /dynamics@stages.realistic.check_dynamics.weak_yaw: weak_yaw
 name: crazyflie
 warmup: true
 task:
@@ -62,4 +65,5 @@ stages:
       phases: []            # the whole Ω3 domain from the start; only the spread grows
     dynamics:
       nominal_share: 0.2
-    stop: {max_timesteps: 8_000_000}
+      torque_scale: [0.45, 1.0883076]   # below the spread's 0.544 (0.004 m): the weak-yaw end is not an edge
+    stop: {max_timesteps: 14_000_000}

@@ -386,7 +386,7 @@ curriculum:
         observation:
           rate_history: 4
       stop:
-        max_timesteps: 8000000
+        max_timesteps: 14000000
       dynamics:
         name: realistic
         mass_scale:
@@ -402,7 +402,7 @@ curriculum:
         - 0.93
         - 1.07
         torque_scale:
-        - 0.5441538
+        - 0.45
         - 1.0883076
         motor_tau_up_s:
         - 0.04
@@ -492,6 +492,36 @@ curriculum:
             rates_radps: 0.01
           spread: 1.0
           nominal_share: 0.0
+        weak_yaw:
+          name: weak_yaw
+          mass_scale:
+          - 1.0
+          - 1.0
+          inertia_scale:
+          - 1.0
+          - 1.0
+          thrust_scale:
+          - 1.0
+          - 1.0
+          common_thrust_scale:
+          - 1.0
+          - 1.0
+          torque_scale: 0.5441538
+          motor_tau_up_s: null
+          motor_tau_down_s: null
+          latency_s:
+          - 0.0
+          - 0.0
+          external_force_N:
+          - 0.0
+          - 0.0
+          observation_noise:
+            position_m: 0.0
+            attitude_rad: 0.0
+            velocity_mps: 0.0
+            rates_radps: 0.0
+          spread: 1.0
+          nominal_share: 0.0
       autocurriculum:
         step: 0.1
         every: 100000
@@ -565,7 +595,7 @@ evaluation:
   enabled: false
   backend: pybullet
   workers: 2
-seed: 1
+seed: 4
 resume: null
 init_from: null
 progress: false
