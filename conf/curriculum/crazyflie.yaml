@@ -10,8 +10,9 @@
 # learn without them (from the start they slowed Ω2). The last two stages' spec checks fly the
 # model and their set (the realistic stage also its weak-yaw corner, which a long stage
 # otherwise trades for the rest) and hand on the policy whose worst set is best; that stage
-# trains on yaw weaker than the spread's weakest. 29–32 M samples, 27–30 min with two runs sharing two cores.
-# Measured in docs/notes/crazyflie-2026-12-22.md, rate-history-2026-12-24.md, weak-yaw-2026-12-25.md.
+# trains on yaw weaker than the spread's weakest. 29–35 M samples, 27–30 min with two runs
+# sharing two cores. Measured in docs/notes/crazyflie-2026-12-22.md, rate-history-2026-12-24.md
+# and weak-yaw-2026-12-25.md.
 defaults:
   - /stage@stages.warmup: warmup_hover
   - /stage@stages.omega1: omega1_hover
