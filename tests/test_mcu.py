@@ -1,6 +1,8 @@
 """The exported controller on the Crazyflie's processor: cross-compiled for the STM32F405's
 Cortex-M4F with the firmware's flags and run in QEMU's STM32F405 machine (``make test-mcu``,
-which installs the toolchain). Against ``load_policy`` and against the host's build, on 10 000
+which installs the toolchain), for both shipped policies: the paper's and the default, the
+largest network a preset trains (the integral, past actions and rates, the lift and torque
+observers). Against ``load_policy`` and against the host's build, on 10 000
 random inputs, on inputs at every branch's edge, and on 100 closed-loop flights of 150 steps
 replayed with the memory carried; the Crazyflie app's conversions too.
 
@@ -13,8 +15,6 @@ an RPM by far more than either, and the maximum, not a mean, is what is bounded.
 
 from __future__ import annotations
 
-import dataclasses
-import itertools
 import re
 from pathlib import Path
 
@@ -34,9 +34,6 @@ from quadcurr.export.contract import contract_for
 from quadcurr.export.parity import random_inputs, relative_rpm_error
 from quadcurr.export.writer import PARITY_TOLERANCE, export_policy
 from quadcurr.sim import SimSettings, make_simulator
-from quadcurr.task.observation import ObservationSettings
-from quadcurr.task.observers import ObserverSettings
-from quadcurr.vehicle import load_vehicle
 
 pytestmark = pytest.mark.mcu
 
@@ -45,31 +42,6 @@ CONVERT = REPO / "deploy" / "crazyflie" / "src" / "quadcurr_convert.c"
 AGAINST_POLICY = PARITY_TOLERANCE["c"]
 AGAINST_HOST = 1e-4
 RANDOM_INPUTS, SEQUENCES, SEQUENCE_STEPS = 10_000, 100, 150
-
-
-def crazyflie_shaped_policy(seed: int = 0) -> LearnedPolicy:
-    """The largest network a preset trains: curriculum=crazyflie's 64 × 64 actor on cf21 with
-    its integral, four past actions and rates and the lift and torque observers, random weights."""
-    cf21 = load_vehicle("cf21")
-    shipped = load_policy("paper")
-    observation = ObservationSettings(
-        kind="heading",
-        clip_position=1.0,
-        integral_gain=2.0,
-        integral_zone=0.1,
-        integral_limit=0.3,
-        action_history=4,
-        rate_history=4,
-    )
-    header = dataclasses.replace(
-        shipped.header, observation=observation, hover_rpm=cf21.hover_rpm, max_rpm=cf21.max_rpm, control_dt=1 / 30, vehicle=cf21
-    )
-    rng = np.random.default_rng(seed)
-    sizes = [observation.dim, 64, 64, 4]
-    weights = [rng.normal(0, 1.5 / np.sqrt(a), (b, a)) for a, b in itertools.pairwise(sizes)]
-    biases = [rng.normal(0, 0.3, b) for b in sizes[1:]]
-    policy = LearnedPolicy(weights, biases, header)
-    return policy.with_correction(ObserverSettings(lift_tau=0.3, torque_tau=0.3, motor_tau=0.15), cf21, 1 / 30)
 
 
 @pytest.fixture(scope="module")
@@ -121,11 +93,11 @@ def replay(step, reset, states: np.ndarray, targets: np.ndarray) -> np.ndarray:
     return out
 
 
-@pytest.fixture(scope="module", params=["paper", "crazyflie_shaped"])
+@pytest.fixture(scope="module", params=["paper", "crazyflie"])
 def on_mcu(request, toolchain, tmp_path_factory) -> dict:
     """One emulator run per policy: the random inputs (each after a reset), the edge inputs,
     then the closed-loop sequences; with the host build and load_policy beside it."""
-    policy = load_policy("paper") if request.param == "paper" else crazyflie_shaped_policy()
+    policy = load_policy(request.param)
     work = tmp_path_factory.mktemp(request.param)
     export = export_c(policy, work / "export")
     build = mcu.build_image(export, work / "mcu", toolchain, CONVERT)
