@@ -92,6 +92,36 @@ def test_a_nominal_share_of_the_drones_flies_the_model_itself(composer) -> None:
     np.testing.assert_array_equal(p.latency_steps[~at_model], plain.latency_steps[~at_model])
 
 
+def test_a_vertex_share_of_the_drones_draws_every_value_at_an_end_of_its_range(composer) -> None:
+    vehicle = load_vehicle()
+    def realistic(*overrides: str):
+        return load_dynamics(composer("train", ["dynamics=realistic", *overrides]).dynamics, "dynamics")
+
+    shared = realistic("dynamics.vertex_share=0.4")
+    p = shared.sample(np.random.default_rng(0), 5000, 240, vehicle)
+    mass_lo, mass_hi = shared.effective("mass_scale")
+    at_vertex = np.isin(p.mass_scale, (mass_lo, mass_hi))
+    assert 0.37 < at_vertex.mean() < 0.43
+    up_lo, up_hi = shared.effective("motor_tau_up_s", vehicle.motor_tau_up_s)
+    assert set(np.unique(p.motor_tau_up_s[at_vertex])) == {up_lo, up_hi}, "each end is drawn"
+    steps = np.rint(np.array(shared.effective("latency_s")) * 240)
+    assert set(np.unique(p.latency_steps[at_vertex])) == set(steps)
+    force = shared.effective("external_force_N")
+    assert np.isin(p.external_force_N[at_vertex], force).all()
+    assert np.isin(p.inertia_scale[at_vertex], shared.effective("inertia_scale")).all()
+    # A motor's thrust is its own end times the drone's common end; its torque follows it.
+    thrust = np.outer(shared.effective("common_thrust_scale"), shared.effective("thrust_scale")).ravel()
+    np.testing.assert_allclose(np.sort(np.unique(p.thrust_scale[at_vertex].round(12))), np.sort(thrust.round(12)))
+    torque = p.torque_scale[at_vertex] / p.thrust_scale[at_vertex]
+    np.testing.assert_allclose(np.unique(torque.round(12)), np.round(shared.effective("torque_scale"), 12))
+    # The others are the draws without a share, drone for drone (the share draws after them).
+    plain = realistic().sample(np.random.default_rng(0), 5000, 240, vehicle)
+    np.testing.assert_array_equal(p.thrust_scale[~at_vertex], plain.thrust_scale[~at_vertex])
+    np.testing.assert_array_equal(p.latency_steps[~at_vertex], plain.latency_steps[~at_vertex])
+    # Nearer end: a vertex drone keeps the side of the box its uniform draw fell on.
+    np.testing.assert_array_equal(p.mass_scale[at_vertex] == mass_hi, plain.mass_scale[at_vertex] >= (mass_lo + mass_hi) / 2)
+
+
 @pytest.mark.parametrize(
     ("override", "key"),
     [
@@ -104,6 +134,7 @@ def test_a_nominal_share_of_the_drones_flies_the_model_itself(composer) -> None:
         ("+dynamics.wind=1", "dynamics.wind"),
         ("dynamics.spread=1.5", "dynamics.spread"),
         ("dynamics.nominal_share=1", "dynamics.nominal_share"),
+        ("dynamics.vertex_share=1.5", "dynamics.vertex_share"),
     ],
 )
 def test_bad_dynamics_fail_before_training_naming_the_key(composer, override: str, key: str) -> None:

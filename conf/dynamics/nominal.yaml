@@ -14,3 +14,4 @@ external_force_N: [0.0, 0.0]   # per world axis, at the centre of mass
 observation_noise: {position_m: 0.0, attitude_rad: 0.0, velocity_mps: 0.0, rates_radps: 0.0}
 spread: 1.0                    # 0: the model, 1: the ranges above; a stage may narrow them
 nominal_share: 0.0             # of the drones drawn, those flying the model itself (noise still applies)
+vertex_share: 0.0              # of the other drones, those with every value at an end of its range

@@ -26,3 +26,4 @@ external_force_N: [-0.04, 0.04]
 observation_noise: {position_m: 0.002, attitude_rad: 0.02, velocity_mps: 0.02, rates_radps: 0.02}
 spread: 1.0                    # 0: the model, 1: the ranges above; a stage may narrow them
 nominal_share: 0.0             # of the drones drawn, those flying the model itself (noise still applies)
+vertex_share: 0.0              # of the other drones, those with every value at an end of its range

@@ -10,7 +10,9 @@ the force one draw per world axis. ``spread`` shrinks every range towards the mo
 model, 1: the ranges as written), so a curriculum can widen them stage by stage.
 ``nominal_share`` of the drones fly the model itself (instant motors, no offsets, no force; the
 observation noise still applies): a policy trained where lagging motors smooth its commands
-otherwise loses the model it started from.
+otherwise loses the model it started from. ``vertex_share`` of the other drones take every
+draw at the nearer end of its range instead (each end as likely): the box's vertices, where the ends
+that are hard together (a long latency with slow motors) meet, which uniform draws rarely reach.
 ``conf/dynamics/nominal.yaml`` is no mismatch; ``conf/dynamics/realistic.yaml`` the spread of
 stock Crazyflie 2.1s as published identifications disagree about them, ``conf/dynamics/stress.yaml``
 a wider set of training-randomization extremes.
@@ -92,10 +94,12 @@ class DynamicsRanges:
     # one draw per drone multiplying all four motors' thrust (a battery after the firmware's
     # voltage compensation), on top of each motor's own
     common_thrust_scale: tuple[float, float] = (1.0, 1.0)
+    vertex_share: float = 0.0  # of the drones not flying the model, those with every value at an end of its range
 
     def __post_init__(self) -> None:
         check(0 <= self.spread <= 1, "spread", f"must lie in [0, 1], got {self.spread}")
         check(0 <= self.nominal_share < 1, "nominal_share", f"must lie in [0, 1), got {self.nominal_share}")
+        check(0 <= self.vertex_share <= 1, "vertex_share", f"must lie in [0, 1], got {self.vertex_share}")
         for name in RANGES:
             if getattr(self, name) is None:
                 continue
@@ -140,35 +144,40 @@ class DynamicsRanges:
 
     def sample(self, rng: np.random.Generator, n: int, physics_hz: int, vehicle: Vehicle) -> Perturbation:
         """``n`` drones' perturbations of ``vehicle``, drawn in a fixed order so a seed fixes them
-        all (a motor time constant left to the vehicle draws nothing)."""
-
-        def draw(name: str, shape: tuple[int, ...]) -> np.ndarray:
-            lo, hi = self.effective(name)
-            return rng.uniform(lo, hi, shape)
-
-        def motor(name: str) -> np.ndarray:
-            own = getattr(vehicle, name)
-            if getattr(self, name) is None:
-                return np.full(n, own)
-            lo, hi = self.effective(name, own)
-            return rng.uniform(lo, hi, (n,))
-
-        thrust = draw("thrust_scale", (n, 4))
-        if self.effective("common_thrust_scale") != (1.0, 1.0):  # no draw otherwise: older streams stay as they were
-            thrust = thrust * draw("common_thrust_scale", (n, 1))
-        drawn = Perturbation(
-            mass_scale=draw("mass_scale", (n,)),
-            inertia_scale=draw("inertia_scale", (n, 3)),
+        all (a motor time constant left to the vehicle draws nothing); the shares draw after
+        the values, and only when set, so every other drone keeps the draws it had without them."""
+        bounds = {name: self.effective(name, getattr(vehicle, name) if name in MOTOR_RANGES else None) for name in RANGES}
+        shapes = {"thrust_scale": (n, 4), "common_thrust_scale": (n, 1), "torque_scale": (n, 1)}
+        shapes |= {"inertia_scale": (n, 3), "external_force_N": (n, 3)}
+        # no draw for a fixed value left to the vehicle or a common factor of 1: older streams stay as they were
+        skipped = {name for name in MOTOR_RANGES if getattr(self, name) is None}
+        skipped |= {"common_thrust_scale"} if bounds["common_thrust_scale"] == (1.0, 1.0) else set()
+        order = ("thrust_scale", "common_thrust_scale", "mass_scale", "inertia_scale", "torque_scale")
+        order += ("motor_tau_up_s", "motor_tau_down_s", "latency_s", "external_force_N")
+        drawn = {}
+        for name in order:
+            shape = shapes.get(name, (n,))
+            drawn[name] = np.full(shape, bounds[name][0]) if name in skipped else rng.uniform(*bounds[name], shape)
+        if self.vertex_share > 0:
+            at_vertex = rng.random(n) < self.vertex_share
+            for name, values in drawn.items():
+                lo, hi = bounds[name]
+                ends = np.where(values < (lo + hi) / 2, lo, hi)
+                drawn[name] = np.where(at_vertex.reshape((-1,) + (1,) * (values.ndim - 1)), ends, values)
+        thrust = drawn["thrust_scale"] * drawn["common_thrust_scale"]
+        perturbation = Perturbation(
+            mass_scale=drawn["mass_scale"],
+            inertia_scale=drawn["inertia_scale"],
             thrust_scale=thrust,
-            torque_scale=draw("torque_scale", (n, 1)) * thrust,
-            motor_tau_up_s=motor("motor_tau_up_s"),
-            motor_tau_down_s=motor("motor_tau_down_s"),
-            latency_steps=np.rint(draw("latency_s", (n,)) * physics_hz).astype(np.int64),
-            external_force_N=draw("external_force_N", (n, 3)),
+            torque_scale=drawn["torque_scale"] * thrust,
+            motor_tau_up_s=drawn["motor_tau_up_s"],
+            motor_tau_down_s=drawn["motor_tau_down_s"],
+            latency_steps=np.rint(drawn["latency_s"] * physics_hz).astype(np.int64),
+            external_force_N=drawn["external_force_N"],
         )
-        if self.nominal_share == 0:  # no further draw: the streams stay as they were without it
-            return drawn
-        return drawn.where(rng.random(n) >= self.nominal_share, Perturbation.nominal(n, vehicle))
+        if self.nominal_share == 0:
+            return perturbation
+        return perturbation.where(rng.random(n) >= self.nominal_share, Perturbation.nominal(n, vehicle))
 
     def check_latency(self, episode_s: float, key: str) -> None:
         """Refuse a latency as long as the episode (or trial) it acts in."""
