@@ -94,6 +94,7 @@ def test_a_nominal_share_of_the_drones_flies_the_model_itself(composer) -> None:
 
 def test_a_vertex_share_of_the_drones_draws_every_value_at_an_end_of_its_range(composer) -> None:
     vehicle = load_vehicle()
+
     def realistic(*overrides: str):
         return load_dynamics(composer("train", ["dynamics=realistic", *overrides]).dynamics, "dynamics")
 
