@@ -3,6 +3,7 @@ schedule is logged and survives a kill and resume."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -249,6 +250,30 @@ def test_a_target_share_mixes_far_starts_into_training_but_not_into_the_checks(c
     assert target.position.contains(states[~at_rest, :3]).all()
     assert training_starts(AutoCurriculum(target_share=0.25), target, target) == target  # at d = 1 the target alone
     assert training_starts(AutoCurriculum(), target, target.scaled(0.5)) == target.scaled(0.5)
+
+
+def test_a_vertex_share_weights_the_training_draws_but_not_the_checks(composer, tmp_path: Path, monkeypatch) -> None:
+    trained_on: list = []
+    checked_on: list = []
+    original = stage_module.StageRun._difficulty_check
+
+    def check(self) -> dict[str, float]:
+        trained_on.append(self.env.task.dynamics)
+        return original(self)
+
+    def scored(plan, stage, policy, at=None) -> dict[str, float]:
+        checked_on.append(at[1])
+        return {"eval/success_rate": 0.95, "eval/pos_error_m_median": 0.01, "eval/yaw_error_deg_median": 0.5}
+
+    monkeypatch.setattr(stage_module.StageRun, "_difficulty_check", check)
+    monkeypatch.setattr(stage_module, "spec_success_rate", scored)
+    cfg = auto_cfg(composer, tmp_path, "dynamics=realistic", "dynamics.vertex_share=0.5", "budget.stop.max_timesteps=6144")
+    train(cfg, tmp_path / "run")
+    assert len(trained_on) == len(checked_on) == 3
+    assert trained_on[0] is None, "at difficulty 0 the spread is the model's"
+    for trained, checked in zip(trained_on[1:], checked_on[1:], strict=True):
+        assert trained.vertex_share == 0.5 and checked.vertex_share == 0.0
+        assert dataclasses.replace(checked, vertex_share=0.5) == trained, "the same ranges and spread"
 
 
 def test_growing_out_of_bounds_ends_episodes_its_way_below_full_difficulty_and_the_targets_way_at_it(

@@ -20,6 +20,7 @@ a wider set of training-randomization extremes.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -120,6 +121,13 @@ class DynamicsRanges:
             return (model, model)
         lo, hi = getattr(self, name)
         return (model + self.spread * (lo - model), model + self.spread * (hi - model))
+
+    @property
+    def uniform(self) -> DynamicsRanges:
+        """These ranges drawn uniformly, without the vertex share: what a check on a stage's
+        training draws flies, so that weighting training towards the vertices does not slow
+        or flatter the stage's curriculum."""
+        return dataclasses.replace(self, vertex_share=0.0)
 
     @property
     def noise(self) -> ObservationNoise:

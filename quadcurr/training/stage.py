@@ -56,13 +56,13 @@ def spec_success_rate(
     plan: TrainPlan, stage: Stage, policy: LearnedPolicy, at: tuple[InitDomain, DynamicsRanges, int] | None = None
 ) -> dict[str, float]:
     """Deterministic flights from the stage's domain, each with a perturbation from the
-    stage's dynamics (the same ones at every check), scored by the specification; ``at``:
+    stage's dynamics drawn uniformly (the same ones at every check), scored by the specification; ``at``:
     another (domain, dynamics, number of flights), for an automatic curriculum's checks and
     a stage's check sets."""
     rule = stage.stop.spec
     if at is None:
         assert rule is not None, "a stage without a spec rule has no spec check"
-        at = (stage.domain, stage.dynamics, rule.trials)
+        at = (stage.domain, stage.dynamics.uniform, rule.trials)
     domain, dynamics, trials = at
     seconds = rule.seconds if rule is not None else SPEC_CHECK_SECONDS
     sim = make_simulator(plan.vehicle, plan.sim, trials)
@@ -315,12 +315,13 @@ class StageRun:
         return task_at(self.stage.auto, self.stage.task, self._difficulty)
 
     def _difficulty_check(self) -> dict[str, float]:
-        """Fly the current policy from the current (scaled) domain; move the difficulty."""
+        """Fly the current policy from the current (scaled) domain and dynamics, drawn
+        uniformly; move the difficulty."""
         auto = self.stage.auto
         assert auto is not None
         domain, dynamics = self._start_distribution()
         policy = policy_from_state_dict(self.model.policy.state_dict(), self.plan.policy_header(self.stage))
-        result = spec_success_rate(self.plan, self.stage, policy, (domain, dynamics, auto.trials))
+        result = spec_success_rate(self.plan, self.stage, policy, (domain, dynamics.uniform, auto.trials))
         errors = {  # what a failed check missed by: all flights off by a bias, or a few far ones
             "difficulty/check_pos_error_m_median": result["eval/pos_error_m_median"],
             "difficulty/check_yaw_error_deg_median": result["eval/yaw_error_deg_median"],
