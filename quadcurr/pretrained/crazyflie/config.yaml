@@ -138,6 +138,7 @@ dynamics:
     rates_radps: 0.0
   spread: 1.0
   nominal_share: 0.0
+  vertex_share: 0.0
 curriculum:
   stages:
     warmup:
@@ -288,6 +289,7 @@ curriculum:
           rates_radps: 0.01
         spread: 1.0
         nominal_share: 0.2
+        vertex_share: 0.0
       check_dynamics:
         model:
           name: nominal
@@ -321,6 +323,7 @@ curriculum:
             rates_radps: 0.0
           spread: 1.0
           nominal_share: 0.0
+          vertex_share: 0.0
         onboard:
           name: onboard
           mass_scale:
@@ -353,6 +356,7 @@ curriculum:
             rates_radps: 0.01
           spread: 1.0
           nominal_share: 0.0
+          vertex_share: 0.0
       autocurriculum:
         step: 0.1
         every: 100000
@@ -423,6 +427,7 @@ curriculum:
           rates_radps: 0.01
         spread: 1.0
         nominal_share: 0.2
+        vertex_share: 0.0
       check_dynamics:
         model:
           name: nominal
@@ -456,6 +461,7 @@ curriculum:
             rates_radps: 0.0
           spread: 1.0
           nominal_share: 0.0
+          vertex_share: 0.0
         realistic:
           name: realistic
           mass_scale:
@@ -492,6 +498,7 @@ curriculum:
             rates_radps: 0.01
           spread: 1.0
           nominal_share: 0.0
+          vertex_share: 0.0
         weak_yaw:
           name: weak_yaw
           mass_scale:
@@ -522,6 +529,7 @@ curriculum:
             rates_radps: 0.0
           spread: 1.0
           nominal_share: 0.0
+          vertex_share: 0.0
       autocurriculum:
         step: 0.1
         every: 100000

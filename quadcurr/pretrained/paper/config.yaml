@@ -138,6 +138,7 @@ dynamics:
     rates_radps: 0.0
   spread: 1.0
   nominal_share: 0.0
+  vertex_share: 0.0
 curriculum:
   stages:
     warmup:
