@@ -20,8 +20,7 @@ a wider set of training-randomization extremes.
 
 from __future__ import annotations
 
-import dataclasses
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from typing import Any
 
 import numpy as np
@@ -127,7 +126,7 @@ class DynamicsRanges:
         """These ranges drawn uniformly, without the vertex share: what a check on a stage's
         training draws flies, so that weighting training towards the vertices does not slow
         or flatter the stage's curriculum."""
-        return dataclasses.replace(self, vertex_share=0.0)
+        return replace(self, vertex_share=0.0)
 
     @property
     def noise(self) -> ObservationNoise:
