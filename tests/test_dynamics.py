@@ -29,6 +29,7 @@ from quadcurr.task.dynamics import load_dynamics
 from quadcurr.task.observation import LiftModel, ObservationSettings, PolicyMemory
 from quadcurr.task.observers import MotorCorrection, ObserverSettings
 from quadcurr.task.settings import TaskSettings
+from quadcurr.training import stage as stage_module
 from quadcurr.training.curriculum import load_plan
 from quadcurr.vehicle import Vehicle, load_vehicle
 
@@ -121,6 +122,23 @@ def test_a_vertex_share_of_the_drones_draws_every_value_at_an_end_of_its_range(c
     np.testing.assert_array_equal(p.latency_steps[~at_vertex], plain.latency_steps[~at_vertex])
     # Nearer end: a vertex drone keeps the side of the box its uniform draw fell on.
     np.testing.assert_array_equal(p.mass_scale[at_vertex] == mass_hi, plain.mass_scale[at_vertex] >= (mass_lo + mass_hi) / 2)
+
+
+def test_a_spec_check_on_the_training_draws_flies_them_without_the_vertex_share(composer, monkeypatch) -> None:
+    class Drawn(Exception):
+        pass
+
+    def drawn(dynamics, *args, **kwargs):
+        raise Drawn(dynamics)
+
+    monkeypatch.setattr(stage_module, "draw_mismatch", drawn)
+    spec = "budget.stop.spec={every: 2048, trials: 8, seconds: 2.0, success_rate: 0.98, keep_best: false}"
+    plan = load_plan(composer("train", ["experiment=smoke", spec, "dynamics=realistic", "dynamics.vertex_share=0.5"]))
+    stage = plan.stages[-1]
+    assert stage.dynamics.vertex_share == 0.5 and not stage.check_dynamics
+    with pytest.raises(Drawn) as info:
+        stage_module.spec_success_rate(plan, stage, policy=None)
+    assert info.value.args[0] == stage.dynamics.uniform and info.value.args[0].vertex_share == 0.0
 
 
 @pytest.mark.parametrize(
