@@ -30,18 +30,21 @@ from quadcurr.errors import ConfigError
 from quadcurr.sim.perturbation import Perturbation
 from quadcurr.vehicle import Vehicle
 
-RANGES = (
-    "mass_scale",
-    "inertia_scale",
-    "thrust_scale",
-    "common_thrust_scale",
-    "torque_scale",
-    "motor_tau_up_s",
-    "motor_tau_down_s",
-    "latency_s",
-    "external_force_N",
-)
 MOTOR_RANGES = ("motor_tau_up_s", "motor_tau_down_s")  # absolute; None: the vehicle's own
+# The order a drone's values are drawn in (a seed's streams depend on it), each with its width
+# per drone (None: one value); the yaw coefficient's draw is the drone's, times each motor's thrust.
+DRAW_ORDER: dict[str, int | None] = {
+    "thrust_scale": 4,
+    "common_thrust_scale": 1,
+    "mass_scale": None,
+    "inertia_scale": 3,
+    "torque_scale": 1,
+    "motor_tau_up_s": None,
+    "motor_tau_down_s": None,
+    "latency_s": None,
+    "external_force_N": 3,
+}
+RANGES = tuple(DRAW_ORDER)
 
 
 @dataclass(frozen=True)
@@ -154,17 +157,14 @@ class DynamicsRanges:
         all (a motor time constant left to the vehicle draws nothing); the shares draw after
         the values, and only when set, so every other drone keeps the draws it had without them."""
         bounds = {name: self.effective(name, getattr(vehicle, name) if name in MOTOR_RANGES else None) for name in RANGES}
-        shapes = {"thrust_scale": (n, 4), "common_thrust_scale": (n, 1), "torque_scale": (n, 1)}
-        shapes |= {"inertia_scale": (n, 3), "external_force_N": (n, 3)}
-        # no draw for a fixed value left to the vehicle or a common factor of 1: older streams stay as they were
-        skipped = {name for name in MOTOR_RANGES if getattr(self, name) is None}
-        skipped |= {"common_thrust_scale"} if bounds["common_thrust_scale"] == (1.0, 1.0) else set()
-        order = ("thrust_scale", "common_thrust_scale", "mass_scale", "inertia_scale", "torque_scale")
-        order += ("motor_tau_up_s", "motor_tau_down_s", "latency_s", "external_force_N")
+        # no draw for a time constant left to the vehicle or a common factor of 1: older streams stay as they were
+        fixed = {name for name in MOTOR_RANGES if getattr(self, name) is None}
+        if bounds["common_thrust_scale"] == (1.0, 1.0):
+            fixed.add("common_thrust_scale")
         drawn = {}
-        for name in order:
-            shape = shapes.get(name, (n,))
-            drawn[name] = np.full(shape, bounds[name][0]) if name in skipped else rng.uniform(*bounds[name], shape)
+        for name, width in DRAW_ORDER.items():
+            shape = (n,) if width is None else (n, width)
+            drawn[name] = np.full(shape, bounds[name][0]) if name in fixed else rng.uniform(*bounds[name], shape)
         if self.vertex_share > 0:
             at_vertex = rng.random(n) < self.vertex_share
             for name, values in drawn.items():
