@@ -18,7 +18,7 @@ from quadcurr.training.curriculum import load_plan
 from quadcurr.training.runner import train
 from quadcurr.training.stage import plateau_reached
 
-CURRICULA = ["three_stage", "one_stage", "skip_omega1", "skip_omega2", "auto", "sim2real"]
+CURRICULA = ["three_stage", "one_stage", "skip_omega1", "skip_omega2", "auto", "sim2real", "crazyflie", "crazyflie_distill"]
 SPEC = "+budget.stop.spec={every:2048,trials:4,seconds:8.0,success_rate:1.0,keep_best:true}"
 # a spec check, and check sets for it: the model and slow motors
 CHECK_SETS = (

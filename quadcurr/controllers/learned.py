@@ -22,7 +22,7 @@ from quadcurr.atomicfiles import replacing
 from quadcurr.configtools import build
 from quadcurr.controllers.inputs import as_batch, batch_targets
 from quadcurr.errors import PolicyLoadError
-from quadcurr.task.actions import ActionSettings, actions_to_rpm
+from quadcurr.task.actions import ActionSettings, actions_to_rpm, rpm_to_actions
 from quadcurr.task.observation import LiftModel, ObservationSettings, PolicyMemory
 from quadcurr.task.observers import MotorCorrection, ObserverSettings
 from quadcurr.vehicle import Vehicle
@@ -141,18 +141,34 @@ class LearnedPolicy:
     def __call__(self, states: np.ndarray | Sequence[float], target: np.ndarray | Sequence[float] | None = None) -> np.ndarray:
         batch, single = as_batch(states, 12, "state")
         targets = batch_targets(self.header.default_target if target is None else target, len(batch))
-        if len(self._memory.integral) != len(batch):
-            self.reset(len(batch))
+        rpm = self.command(batch, self.actions(self.observe(batch, targets)))
+        return rpm[0] if single else rpm
+
+    def observe(self, states: np.ndarray, targets: np.ndarray) -> np.ndarray:
+        """The first half of a call: the (N, obs_dim) observation of (N, 12) ``states`` at
+        (N, 4) ``targets``, the correction's estimates updated with them."""
+        if len(self._memory.integral) != len(states):
+            self.reset(len(states))
         if self._correction is not None:
-            self._correction.observe(batch)
+            self._correction.observe(states)
             targets = self._correction.shift(targets)
-        actions = self.actions(self._memory.observe(batch, targets))
+        return self._memory.observe(states, targets)
+
+    def command(self, states: np.ndarray, actions: np.ndarray) -> np.ndarray:
+        """The second half of a call: (N, 4) ``actions`` (this policy's, or a teacher's)
+        remembered and turned into RPMs."""
         self._memory.record(actions)
         h = self.header
         rpm = actions_to_rpm(actions, h.hover_rpm, h.max_rpm, h.action)
         if self._correction is not None:
-            rpm = self._correction(batch, rpm)
-        return rpm[0] if single else rpm
+            rpm = self._correction(states, rpm)
+        return rpm
+
+    def actions_for(self, rpm: np.ndarray) -> np.ndarray:
+        """The actions in [−1, 1] that :meth:`command` would turn into (N, 4) ``rpm`` now, as
+        near as the action range allows (call it between :meth:`observe` and :meth:`command`)."""
+        wanted = rpm if self._correction is None else self._correction.requested(rpm)
+        return rpm_to_actions(wanted, self.header.hover_rpm, self.header.action)
 
     def save(self, path: Path) -> None:
         arrays = {f"w{i}": w for i, w in enumerate(self.weights)} | {f"b{i}": b for i, b in enumerate(self.biases)}

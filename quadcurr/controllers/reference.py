@@ -228,11 +228,21 @@ class ReferenceController:
 
     def __call__(self, states: np.ndarray | Sequence[float], target: np.ndarray | Sequence[float]) -> np.ndarray:
         batch, single = as_batch(states, 12, "state")
-        targets = batch_targets(target, len(batch))
-        if len(self._models) != len(batch):
-            self.reset(len(batch))
-        rpm = self._rpm(batch, targets)
+        rpm = self.advise(batch, batch_targets(target, len(batch)))
+        self.follow(rpm)
         return rpm[0] if single else rpm
+
+    def advise(self, states: np.ndarray, targets: np.ndarray) -> np.ndarray:
+        """(N, 4) RPMs for (N, 12) ``states`` without sending them: :meth:`follow` must be told
+        what the motors were sent instead (a teacher whose student flies)."""
+        if len(self._models) != len(states):
+            self.reset(len(states))
+        return self._rpm(states, targets)
+
+    def follow(self, command: np.ndarray) -> None:
+        """The (N, 4) RPMs the motors were sent this control period: the predictor of the
+        motor speeds and the latency line goes on from them."""
+        self._predict(command)
 
     def _deviation(self, s: np.ndarray, targets: np.ndarray) -> np.ndarray:
         """(N, 12) the state's deviation from each drone's equilibrium in the drone's own heading
@@ -258,7 +268,6 @@ class ReferenceController:
         for i, (model, gain) in enumerate(zip(self._models, self._gains)):
             z = np.concatenate([body[i], self._motor[i] - model.rpm, (self._line[i] - model.rpm).ravel(), integral[i]])
             out[i] = self._allocate(model, -gain @ z)
-        self._predict(out)
         self._integrate(s, targets)
         return out
 

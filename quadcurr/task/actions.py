@@ -28,3 +28,9 @@ def actions_to_rpm(actions: np.ndarray, hover_rpm: float, max_rpm: float, settin
     deployed policy (which carries hover and max RPM in its header) both map through here."""
     a = np.clip(np.asarray(actions, dtype=np.float64), -1.0, 1.0)
     return np.clip(hover_rpm * (1.0 + settings.scale * a), 0.0, max_rpm)
+
+
+def rpm_to_actions(rpm: np.ndarray, hover_rpm: float, settings: ActionSettings) -> np.ndarray:
+    """The actions in [−1, 1] that :func:`actions_to_rpm` maps nearest to (N, 4) ``rpm``: what
+    another controller's motor commands mean to a policy (a teacher's, in distillation)."""
+    return np.clip((np.asarray(rpm, dtype=np.float64) / hover_rpm - 1.0) / settings.scale, -1.0, 1.0)

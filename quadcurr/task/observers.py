@@ -243,6 +243,17 @@ class MotorCorrection:
             self._torque.expect(omega_body, corrected)
         return corrected
 
+    def requested(self, rpm: np.ndarray) -> np.ndarray:
+        """The RPMs a controller must give now for a call to command (N, 4) ``rpm``, as near as
+        non-negative thrusts allow: the inverse of a call, leaving the observers as they are."""
+        wrench = self.vehicle.thrust.thrust(rpm) @ self._mixer.T
+        if self._lift is not None:
+            wrench[:, 0] += self.vehicle.mass * self._lift.current
+        if self._torque is not None:
+            wrench[:, 1:] += self._inertia * self._torque.current
+        forces = np.maximum(wrench @ self._unmix.T, 0.0)
+        return np.clip(self.vehicle.thrust.rpm(forces), 0.0, self.vehicle.max_rpm)
+
 
 def _body_rates(states: np.ndarray) -> np.ndarray:
     """(N, 3) body-frame angular rates from (N, 12) states (world-frame rates)."""

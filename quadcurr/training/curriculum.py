@@ -31,7 +31,7 @@ from quadcurr.task.settings import TaskSettings
 from quadcurr.tracking import TrackingSettings
 from quadcurr.training.autocurriculum import AutoCurriculum
 from quadcurr.training.objective import ObjectiveSettings
-from quadcurr.training.settings import PPOSettings, RunSettings, StopSettings
+from quadcurr.training.settings import DistillSettings, PPOSettings, RunSettings, StopSettings
 from quadcurr.training.widening import added_columns, observed_columns
 from quadcurr.vehicle import Vehicle
 
@@ -52,7 +52,7 @@ TRAIN_KEYS = {
     "objective",
 }
 CURRICULUM_KEYS = {"name", "stages", "warmup", "ppo", "task"}
-STAGE_KEYS = {"domain", "task", "ppo", "dynamics", "check_dynamics", "stop", "enabled", "autocurriculum"}
+STAGE_KEYS = {"domain", "task", "ppo", "dynamics", "check_dynamics", "stop", "enabled", "autocurriculum", "distill"}
 
 
 @dataclass(frozen=True)
@@ -68,6 +68,7 @@ class Stage:
     # the worst of theirs: with a range wider than any policy covers, the training draws
     # cannot tell a better policy from a luckier one (docs/notes/robustness-2026-12-17.md, S0).
     check_dynamics: tuple[tuple[str, DynamicsRanges], ...] = ()
+    distill: DistillSettings | None = None  # imitate the reference controller instead of PPO (training/distill.py)
 
 
 @dataclass(frozen=True)
@@ -186,8 +187,13 @@ def _load_stages(cfg: DictConfig, curriculum: DictConfig, budget: Budget) -> tup
                 dynamics=_stage_dynamics(cfg, stage_cfg, key, task.episode_s),
                 auto=_autocurriculum(stage_cfg, key),
                 check_dynamics=_check_dynamics(stage_cfg, key, task.episode_s),
+                distill=None if stage_cfg.get("distill") is None else build(DistillSettings, stage_cfg.distill, f"{key}.distill"),
             )
         )
+        if stages[-1].distill is not None and stages[-1].auto is not None:
+            raise ConfigError(
+                f"{key}.distill", "a distillation stage flies its whole domain and dynamics: drop its autocurriculum"
+            )
         if stages[-1].check_dynamics and stages[-1].stop.spec is None:
             raise ConfigError(
                 f"{key}.check_dynamics", "the sets are flown by the spec check, and this stage has none (stop.spec)"

@@ -8,7 +8,7 @@ import dataclasses
 import json
 import zipfile
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 import torch
@@ -31,11 +31,17 @@ from quadcurr.envs.vec_env import QuadVecEnv
 from quadcurr.errors import PolicyLoadError
 from quadcurr.task.observation import ObservationSettings
 from quadcurr.training.policy import BoundedMeanPolicy
-from quadcurr.training.resume_state import ResumeState
 from quadcurr.training.settings import PPOSettings
 from quadcurr.training.widening import observed_columns, widen
 
 ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU}
+
+
+class ArchiveState(Protocol):
+    """What a checkpoint holds besides the learner to resume from: it writes itself into the
+    checkpoint's zip (:class:`ResumeState` for a PPO stage)."""
+
+    def write(self, archive: zipfile.ZipFile) -> None: ...
 
 
 class CheckpointMismatch(PolicyLoadError):
@@ -112,7 +118,7 @@ def load_ppo(path: Path, env: VecEnv, s: PPOSettings, seed: int, observation: Ob
     return model
 
 
-def save_checkpoint(model: PPO, path: Path, s: PPOSettings, header: PolicyHeader, resume: ResumeState | None = None) -> None:
+def save_checkpoint(model: PPO, path: Path, s: PPOSettings, header: PolicyHeader, resume: ArchiveState | None = None) -> None:
     """``model`` as an SB3 zip plus ``quadcurr.json`` (step count, networks, policy header)
     and, for a checkpoint to resume from, the rest of the run's state (``resume``),
     replacing ``path`` in one step so a kill never leaves half a file."""

@@ -36,6 +36,7 @@ from quadcurr.runfiles import (
 )
 from quadcurr.tracking import Tracker, error_tag
 from quadcurr.training.curriculum import TrainPlan, load_plan
+from quadcurr.training.distill import DistillRun
 from quadcurr.training.progress import RunState, StageProgress
 from quadcurr.training.stage import StageRun
 
@@ -106,7 +107,8 @@ class CurriculumRunner:
             def log_metrics(values: dict[str, float], step: int, run_id: str | None = record.run_id) -> None:
                 self.tracker.metrics(run_id, values, step)
 
-            StageRun(self.plan, index, record, stage_dir, previous, log_metrics, lambda: state.save(self.run_dir)).run()
+            kind = StageRun if stage.distill is None else DistillRun
+            kind(self.plan, index, record, stage_dir, previous, log_metrics, lambda: state.save(self.run_dir)).run()
             self._log_stage_end(record, stage_dir)
             previous = stage_dir / FINAL
         return self._finish(state, previous)

@@ -1,4 +1,4 @@
-"""Settings of PPO and of a stage's stop criteria."""
+"""Settings of PPO, of a distillation stage and of a stage's stop criteria."""
 
 from __future__ import annotations
 
@@ -83,6 +83,36 @@ class PPOSettings:
             for key, value in self.network.items()
             if saved.get(key) != value
         ]
+
+
+@dataclass(frozen=True)
+class DistillSettings:
+    """``stage.distill``: the stage imitates the reference controller (told each drone's
+    dynamics) by DAgger instead of learning by PPO (``training/distill.py``)."""
+
+    iterations: int = 12
+    flights: int = 300  # per iteration: starts from the stage's domain, drones from its dynamics
+    seconds: float = 8.0  # each flight (the robust protocol's length: approach and hold)
+    # per iteration, the last repeating: the share of steps the teacher flies; the student the rest
+    teacher_share: tuple[float, ...] = (1.0, 0.5, 0.25, 0.0)
+    epochs: int = 30  # over everything recorded so far, after each iteration
+    learning_rate: float = 1e-3
+    batch_size: int = 4096
+
+    def __post_init__(self) -> None:
+        for name in ("iterations", "flights", "epochs", "batch_size"):
+            value = getattr(self, name)
+            check(isinstance(value, int) and value >= 1, name, f"must be a positive integer, got {value!r}")
+        check(self.seconds > 0, "seconds", f"must be positive, got {self.seconds}")
+        check(self.learning_rate > 0, "learning_rate", f"must be positive, got {self.learning_rate}")
+        check(len(self.teacher_share) > 0, "teacher_share", "needs at least one share")
+        check(
+            all(0 <= v <= 1 for v in self.teacher_share), "teacher_share", f"shares lie in [0, 1], got {list(self.teacher_share)}"
+        )
+
+    def share(self, iteration: int) -> float:
+        """The teacher's share of the steps in ``iteration`` (from 0)."""
+        return self.teacher_share[min(iteration, len(self.teacher_share) - 1)]
 
 
 @dataclass(frozen=True)
