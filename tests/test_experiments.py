@@ -37,6 +37,15 @@ def test_the_paper_preset_is_the_papers_task_ppo_stop_rule_and_fixed_omega2(comp
     assert [s["timesteps"] for s in summary["stages"]] == [2048, 2048, 2048]
 
 
+def test_the_distill_preset_imitates_on_the_realistic_spread_on_cf21(composer) -> None:
+    plan = load_plan(composer("train", ["experiment=crazyflie_distill"]))
+    assert plan.vehicle.name == "cf21"
+    assert [s.name for s in plan.stages] == ["warmup", "omega1", "omega2", "omega3", "distill"]
+    assert [s.distill is not None for s in plan.stages] == [False] * 4 + [True]
+    last = plan.stages[-1]
+    assert last.dynamics.name == "realistic" and [name for name, _ in last.check_dynamics] == ["model", "realistic"]
+
+
 def test_the_crazyflie_preset_trains_curriculum_crazyflie_on_cf21(composer, tmp_path: Path) -> None:
     plan = load_plan(composer("train", ["experiment=crazyflie"]))
     assert plan.vehicle.name == "cf21"

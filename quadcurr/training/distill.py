@@ -24,7 +24,6 @@ import os
 import sys
 import time
 import zipfile
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -43,11 +42,10 @@ from quadcurr.evaluation.rollout import draw_mismatch, fly
 from quadcurr.runfiles import BEST, CHECKPOINT, FINAL, POLICY_FILE
 from quadcurr.sim import make_simulator
 from quadcurr.sim.perturbation import Perturbation
-from quadcurr.training.curriculum import TrainPlan
 from quadcurr.training.ppo import load_ppo, new_ppo, save_checkpoint
 from quadcurr.training.progress import StageProgress
 from quadcurr.training.settings import DistillSettings
-from quadcurr.training.stage import spec_check
+from quadcurr.training.stage import StageJob, spec_check
 
 DATA_ARRAYS, DATA_VALUES = "distill_data.npz", "distill_state.json"  # in a checkpoint's zip
 
@@ -132,26 +130,14 @@ class Recorded:
         return cls(observations, labels, int(values["iterations"]), values["record"])
 
 
-class DistillRun:
-    """A distillation stage, with :class:`~quadcurr.training.stage.StageRun`'s interface:
-    ``run()`` leaves ``final.zip`` and ``policy.npz`` in ``stage_dir`` and fills ``record``."""
+class DistillRun(StageJob):
+    """A distillation stage, run as the runner runs a PPO stage (:class:`StageJob`)."""
 
-    def __init__(
-        self,
-        plan: TrainPlan,
-        index: int,
-        record: StageProgress,
-        stage_dir: Path,
-        first_policy: Path | None,
-        log_metrics: Callable[[dict[str, float], int], None],
-        save_progress: Callable[[], None],
-    ) -> None:
-        self.plan, self.index, self.stage = plan, index, plan.stages[index]
-        self.record, self.stage_dir, self.first_policy = record, stage_dir, first_policy
-        self.log_metrics, self.save_progress = log_metrics, save_progress
+    def __init__(self, *args: Any) -> None:
+        super().__init__(*args)
         assert self.stage.distill is not None
         self.settings: DistillSettings = self.stage.distill
-        self.steps = int(round(self.settings.seconds / plan.sim.dt))
+        self.steps = int(round(self.settings.seconds / self.plan.sim.dt))
 
     def run(self) -> None:
         stage, record, s = self.stage, self.record, self.settings

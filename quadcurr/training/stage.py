@@ -94,13 +94,12 @@ def spec_check(plan: TrainPlan, stage: Stage, policy: LearnedPolicy) -> dict[str
     return worst | {f"eval/{name}/success_rate": r["eval/success_rate"] for name, r in results.items()}
 
 
-class StageRun:
-    """Runs ``stage`` (index ``index`` of ``plan``) in ``stage_dir`` from ``first_policy``
-    (None: from scratch), continuing ``record`` where a resumed run left it.
-
-    ``log_metrics(values, step)`` and ``save_progress()`` are the runner's: where metrics go
-    and how the run's progress file is written.
-    """
+class StageJob:
+    """What every kind of stage runs with: ``stage`` (index ``index`` of ``plan``) in
+    ``stage_dir`` from ``first_policy`` (None: from scratch), continuing ``record`` where a
+    resumed run left it. ``log_metrics(values, step)`` and ``save_progress()`` are the
+    runner's: where metrics go and how the run's progress file is written. ``run()`` leaves
+    ``final.zip`` and ``policy.npz`` in ``stage_dir``."""
 
     def __init__(
         self,
@@ -115,6 +114,16 @@ class StageRun:
         self.plan, self.index, self.stage = plan, index, plan.stages[index]
         self.record, self.stage_dir, self.first_policy = record, stage_dir, first_policy
         self.log_metrics, self.save_progress = log_metrics, save_progress
+
+    def run(self) -> None:
+        raise NotImplementedError
+
+
+class StageRun(StageJob):
+    """A PPO stage: attempts, learning, spec checks, keep-best and its stop rules."""
+
+    def __init__(self, *args: Any) -> None:
+        super().__init__(*args)
         self.model: Any = None
         self.env: QuadVecEnv | None = None
         self.resumed_at: int | None = None  # the attempt's samples at a resume from its checkpoint
