@@ -10,7 +10,9 @@ from pathlib import Path
 from mlflow.tracking import MlflowClient
 
 
-def smoke_sweep(tmp_path: Path, *overrides: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
+def smoke_sweep(
+    tmp_path: Path, *overrides: str, env: dict[str, str] | None = None, timeout: float = 900
+) -> subprocess.CompletedProcess:
     return subprocess.run(
         [
             sys.executable,
@@ -28,7 +30,7 @@ def smoke_sweep(tmp_path: Path, *overrides: str, env: dict[str, str] | None = No
         env=env,
         capture_output=True,
         text=True,
-        timeout=900,
+        timeout=timeout,
     )
 
 

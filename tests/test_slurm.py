@@ -29,7 +29,7 @@ def cluster(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, str]
         yield env
 
 
-def slurm_sweep(tmp_path: Path, env: dict[str, str], *overrides: str) -> subprocess.CompletedProcess:
+def slurm_sweep(tmp_path: Path, env: dict[str, str], *overrides: str, timeout: float = 900) -> subprocess.CompletedProcess:
     return smoke_sweep(
         tmp_path,
         "hydra/launcher=slurm",
@@ -39,6 +39,7 @@ def slurm_sweep(tmp_path: Path, env: dict[str, str], *overrides: str) -> subproc
         "hydra.launcher.mem_gb=null",
         *overrides,
         env=env,
+        timeout=timeout,
     )
 
 
@@ -88,6 +89,9 @@ def test_a_job_past_its_time_limit_is_requeued_and_finishes_as_one_run(cluster: 
         "hydra.launcher.timeout_min=1",
         "hydra.launcher.signal_delay_s=20",
         "hydra.launcher.max_num_timeout=10",
+        # one CPU gets 0.2-0.25 M samples into an allocation, and the local cluster starts the
+        # requeued job about three minutes after the last: five requeues or more on a slow CPU
+        timeout=1800,
     )
     assert result.returncode == 0, result.stderr[-3000:]
     (parent,) = parent_runs(tmp_path)
