@@ -89,7 +89,7 @@ def test_a_job_past_its_time_limit_is_requeued_and_finishes_as_one_run(cluster: 
         "hydra.launcher.timeout_min=1",
         "hydra.launcher.signal_delay_s=20",
         "hydra.launcher.max_num_timeout=10",
-        # one CPU gets 0.2-0.25 M samples into an allocation, and the local cluster starts the
+        # one CPU gets 0.16-0.25 M samples into an allocation, and the local cluster starts the
         # requeued job about three minutes after the last: five requeues or more on a slow CPU
         timeout=1800,
     )
