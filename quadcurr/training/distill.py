@@ -20,7 +20,6 @@ from __future__ import annotations
 import dataclasses
 import io
 import json
-import os
 import sys
 import time
 import zipfile
@@ -31,7 +30,6 @@ from typing import Any
 import numpy as np
 import torch
 
-from quadcurr.controllers.checkpoint import POLICY_TENSORS, read_tensors
 from quadcurr.controllers.learned import LearnedPolicy
 from quadcurr.controllers.loading import policy_from_state_dict
 from quadcurr.controllers.reference import ReferenceController, ReferenceWeights
@@ -39,7 +37,7 @@ from quadcurr.envs.vec_env import QuadVecEnv
 from quadcurr.errors import PolicyLoadError
 from quadcurr.evaluation.metrics import trial_metrics
 from quadcurr.evaluation.rollout import draw_mismatch, fly
-from quadcurr.runfiles import BEST, CHECKPOINT, FINAL, POLICY_FILE
+from quadcurr.runfiles import BEST, CHECKPOINT, FINAL
 from quadcurr.sim import make_simulator
 from quadcurr.sim.perturbation import Perturbation
 from quadcurr.training.ppo import load_ppo, new_ppo, save_checkpoint
@@ -186,7 +184,7 @@ class DistillRun(StageJob):
             if record.stop_reason is not None:
                 break
         record.stop_reason = record.stop_reason or "iterations"
-        self._finish(model)
+        self._hand_on(lambda: self._save(model, FINAL))
         env.close()
 
     def _resumed(self) -> Recorded | None:
@@ -229,7 +227,7 @@ class DistillRun(StageJob):
         policy = policy_from_state_dict(model.policy.state_dict(), self.plan.policy_header(self.stage))
         result = spec_check(self.plan, self.stage, policy)
         score = (result["eval/success_rate"], -result["eval/pos_error_m_median"])
-        if spec.keep_best and (record.best_score is None or score > record.best_score):
+        if self._keep_best and (record.best_score is None or score > record.best_score):
             record.best_score, record.best_at = score, record.timesteps
             self._save(model, BEST)
         if result["eval/success_rate"] >= spec.success_rate and record.timesteps >= self.stage.stop.min_timesteps:
@@ -246,16 +244,3 @@ class DistillRun(StageJob):
 
     def _save(self, model: torch.nn.Module, name: str, recorded: Recorded | None = None) -> None:
         save_checkpoint(model, self.stage_dir / name, self.stage.ppo, self.plan.policy_header(self.stage), recorded)
-
-    def _finish(self, model: torch.nn.Module) -> None:
-        """Hand on the best checked policy (or the last), as a PPO stage does."""
-        final = self.stage_dir / FINAL
-        keep_best = self.stage.stop.spec is not None and self.stage.stop.spec.keep_best
-        if keep_best and (self.stage_dir / BEST).exists():
-            os.replace(self.stage_dir / BEST, final)
-        elif not final.exists():
-            self._save(model, FINAL)
-        policy = policy_from_state_dict(read_tensors(final, POLICY_TENSORS), self.plan.policy_header(self.stage))
-        policy.save(self.stage_dir / POLICY_FILE)
-        self.save_progress()  # the stage is done; only then its checkpoint goes
-        (self.stage_dir / CHECKPOINT).unlink(missing_ok=True)

@@ -118,6 +118,27 @@ class StageJob:
     def run(self) -> None:
         raise NotImplementedError
 
+    @property
+    def _keep_best(self) -> bool:
+        return self.stage.stop.spec is not None and self.stage.stop.spec.keep_best
+
+    def _hand_on(self, save_final: Callable[[], None]) -> None:
+        """Leave the stage's final policy (``final.zip`` and ``policy.npz``): with keep-best
+        the best checked one (the last where none was saved), else the last, which
+        ``save_final`` writes; then the progress file, and only then the checkpoint goes."""
+        final = self.stage_dir / FINAL
+        if self._keep_best:
+            if (self.stage_dir / BEST).exists():
+                os.replace(self.stage_dir / BEST, final)
+            elif not final.exists():  # (a finish interrupted after the move keeps it)
+                save_final()
+        else:
+            save_final()
+        policy = policy_from_state_dict(read_tensors(final, POLICY_TENSORS), self.plan.policy_header(self.stage))
+        policy.save(self.stage_dir / POLICY_FILE)
+        self.save_progress()
+        (self.stage_dir / CHECKPOINT).unlink(missing_ok=True)
+
 
 class StageRun(StageJob):
     """A PPO stage: attempts, learning, spec checks, keep-best and its stop rules."""
@@ -137,28 +158,13 @@ class StageRun(StageJob):
     def run(self) -> None:
         """Attempt after attempt while the spec check fails at the cap, then hand on the
         stage's final policy (``final.zip`` and ``policy.npz``)."""
-        stage, record = self.stage, self.record
+        record = self.record
         while True:
             last_success = self._attempt()
             if not self._start_over(last_success):
                 break
         record.stop_reason = record.stop_reason or "max_timesteps"
-        final = self.stage_dir / FINAL
-        if self._keep_best:
-            if (self.stage_dir / BEST).exists():
-                os.replace(self.stage_dir / BEST, final)
-            elif not final.exists():  # (a finish interrupted after the move keeps it)
-                self._save(FINAL)
-        else:
-            self._save(FINAL)
-        policy = policy_from_state_dict(read_tensors(final, POLICY_TENSORS), self.plan.policy_header(stage))
-        policy.save(self.stage_dir / POLICY_FILE)
-        self.save_progress()  # the stage is done; only then its checkpoint goes
-        (self.stage_dir / CHECKPOINT).unlink(missing_ok=True)
-
-    @property
-    def _keep_best(self) -> bool:
-        return self.stage.stop.spec is not None and self.stage.stop.spec.keep_best
+        self._hand_on(lambda: self._save(FINAL))
 
     @property
     def _attempt_timesteps(self) -> int:
